@@ -1,0 +1,3 @@
+from glintview.cli import main
+
+raise SystemExit(main())

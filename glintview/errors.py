@@ -1,0 +1,16 @@
+"""The two kinds of failure the CLI distinguishes (exit status 2 and 1)."""
+
+
+class BadInput(Exception):
+    """The user gave something we cannot use: a scene file, a key, a value, a path.
+
+    The message names the file and key (or line) and what was expected. The
+    CLI prints it as ``glintview: error: ...`` and exits with status 2.
+    """
+
+
+class WorkFailed(Exception):
+    """The input was fine but the work could not be done (a shader failed, GL failed).
+
+    The CLI prints it and exits with status 1.
+    """

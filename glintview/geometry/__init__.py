@@ -1,0 +1,74 @@
+"""Procedural geometry: named generators and a cache, so no mesh is rebuilt per frame.
+
+A generator is a function ``(**args) -> Mesh`` registered under a name with
+``@generator("name")``; scene files name it in ``geometry.generator`` and pass
+its keyword arguments in ``geometry.args``.
+"""
+
+import functools
+import inspect
+from typing import Callable
+
+from glintview.errors import BadInput
+from glintview.geometry.mesh import Mesh
+
+_GENERATORS: dict[str, Callable[..., Mesh]] = {}
+
+
+def generator(name: str):
+    def register(fn):
+        _GENERATORS[name] = fn
+        return fn
+
+    return register
+
+
+def _load_builtin() -> None:
+    # Each module registers its generators on import.
+    from glintview.geometry import basic  # noqa: F401
+
+    for module in ("terrain", "dress", "car", "sponza"):
+        try:
+            __import__(f"glintview.geometry.{module}")
+        except ModuleNotFoundError as e:  # pragma: no cover - only while a scene module is absent
+            if e.name != f"glintview.geometry.{module}":
+                raise
+
+
+def names() -> list[str]:
+    _load_builtin()
+    return sorted(_GENERATORS)
+
+
+def parameters(name: str) -> dict[str, inspect.Parameter]:
+    _load_builtin()
+    return dict(inspect.signature(_GENERATORS[name]).parameters)
+
+
+def validate(name: str, args: dict, where: str) -> None:
+    """Raise BadInput naming ``where`` if the generator or an argument is unknown."""
+    _load_builtin()
+    if name not in _GENERATORS:
+        raise BadInput(f"{where}: geometry.generator: unknown generator {name!r}; expected one of {', '.join(names())}")
+    params = parameters(name)
+    for key, value in args.items():
+        if key not in params:
+            raise BadInput(
+                f"{where}: geometry.args.{key}: unknown argument of generator {name!r}; "
+                f"expected one of {', '.join(params) or '(none)'}"
+            )
+        default = params[key].default
+        if default is not inspect.Parameter.empty and isinstance(default, (int, float)) and not isinstance(default, bool):
+            if not isinstance(value, (int, float)) or isinstance(value, bool):
+                raise BadInput(f"{where}: geometry.args.{key}: expected a number, got {value!r}")
+
+
+@functools.lru_cache(maxsize=32)
+def _build(name: str, frozen_args: tuple) -> Mesh:
+    return _GENERATORS[name](**dict(frozen_args))
+
+
+def build(name: str, args: dict | None = None) -> Mesh:
+    """The mesh of generator ``name`` with ``args``, built once per process."""
+    _load_builtin()
+    return _build(name, tuple(sorted((args or {}).items())))

@@ -1,0 +1,37 @@
+"""Shared fixtures: one headless GL context for the whole session (as moderngl's own
+suite does: hundreds of contexts in one process leak and crash), with the GL error
+checked before and after every test that uses it."""
+
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parent.parent
+FAILURES = REPO / "tests" / "failures"  # images written by tests that fail, for a look
+
+
+@pytest.fixture(scope="session")
+def gl_session():
+    from glintview import context
+
+    ctx = context.headless()
+    yield ctx
+    ctx.release()
+
+
+@pytest.fixture
+def ctx(gl_session):
+    """The session context, made current, GL error checked before and after."""
+    with gl_session:
+        assert gl_session.error == "GL_NO_ERROR", "a previous test left a GL error"
+        yield gl_session
+        assert gl_session.error == "GL_NO_ERROR"
+        # reset state a test may have changed
+        gl_session.disable(gl_session.DEPTH_TEST | gl_session.BLEND | gl_session.CULL_FACE)
+        gl_session.gc_mode = None
+
+
+def pytest_collection_modifyitems(items):
+    for item in items:
+        if "ctx" in getattr(item, "fixturenames", ()) or "gl_session" in getattr(item, "fixturenames", ()):
+            item.add_marker(pytest.mark.gl)
