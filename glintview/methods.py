@@ -1,0 +1,107 @@
+"""Glint methods: one GLSL file each under ``shaders/glints/``, found by name.
+
+A method file defines ``GlintResult glint_ndf(GlintInput g)`` (the contract in
+``shaders/README.md``) and declares itself in comment lines the host reads::
+
+    // @method One line: what the method is.
+    // @param swizzle bool true "coherent index swizzle between levels"
+    // @param hv_scale float 1.0 range=0.25:4 scale=log "half-vector cell width over alpha_l"
+    // @param blend choice linear choices=linear|variance "how two levels are blended"
+
+Each ``@param`` becomes the parameter ``material.<method>.<name>`` (scene
+files: a ``[material.<method>]`` table), fed to the uniform ``p_<name>``
+(bool and choice as int: the choice's index). Adding a file adds a method:
+the renderer, ``check``, the ruler, the viewer and the harness all list
+methods from here.
+"""
+
+from __future__ import annotations
+
+import shlex
+from dataclasses import dataclass
+from pathlib import Path
+
+from glintview.errors import BadInput
+from glintview.params import Param
+
+METHOD_DIR = "glints"
+
+
+@dataclass(frozen=True)
+class Method:
+    name: str
+    path: Path
+    doc: str
+    params: tuple[Param, ...]
+
+    @property
+    def relpath(self) -> str:
+        return f"{METHOD_DIR}/{self.path.name}"
+
+
+def discover(shaders_root: Path) -> dict[str, Method]:
+    """Every method file under ``shaders_root/glints``, by name (the file's stem)."""
+    found = {}
+    for path in sorted((shaders_root / METHOD_DIR).glob("*.glsl")):
+        found[path.stem] = parse_method(path)
+    return found
+
+
+def parse_method(path: Path) -> Method:
+    name = path.stem
+    doc = ""
+    params = []
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as e:
+        raise BadInput(f"{path}: cannot read method file: {e.strerror}") from e
+    for lineno, line in enumerate(text.splitlines(), 1):
+        s = line.strip()
+        if not s.startswith("//"):
+            continue
+        s = s[2:].strip()
+        where = f"{path}:{lineno}"
+        if s.startswith("@method"):
+            doc = s[len("@method"):].strip()
+        elif s.startswith("@param"):
+            params.append(_parse_param(name, s[len("@param"):], where))
+    return Method(name=name, path=path, doc=doc, params=tuple(params))
+
+
+def _parse_param(method: str, spec: str, where: str) -> Param:
+    try:
+        tokens = shlex.split(spec)
+    except ValueError as e:
+        raise BadInput(f"{where}: @param: {e}") from e
+    if len(tokens) < 4:
+        raise BadInput(f'{where}: @param: expected NAME KIND DEFAULT [range=LO:HI] [scale=log] [choices=A|B] "DOC"')
+    pname, kind, default, *rest, doc = tokens
+    options = {}
+    for opt in rest:
+        k, sep, v = opt.partition("=")
+        if not sep or k not in ("range", "scale", "choices", "unit"):
+            raise BadInput(f"{where}: @param {pname}: unknown option {opt!r}; expected range=, scale=, choices= or unit=")
+        options[k] = v
+    lo = hi = None
+    if "range" in options:
+        try:
+            lo, hi = (float(x) for x in options["range"].split(":"))
+        except ValueError:
+            raise BadInput(f"{where}: @param {pname}: range must read LO:HI, got {options['range']!r}") from None
+    choices = tuple(options["choices"].split("|")) if "choices" in options else ()
+    value: object = default
+    if kind == "bool":
+        value = default.lower() in ("true", "1", "yes", "on")
+    elif kind in ("float", "int"):
+        try:
+            value = float(default) if kind == "float" else int(default)
+        except ValueError:
+            raise BadInput(f"{where}: @param {pname}: default {default!r} is not a {kind}") from None
+    try:
+        return Param(
+            key=f"material.{method}.{pname}", kind=kind, default=value, doc=doc, lo=lo, hi=hi,
+            scale=options.get("scale", "linear"), unit=options.get("unit", ""), uniform=f"p_{pname}",
+            choices=choices,
+        )
+    except (AssertionError, BadInput) as e:
+        raise BadInput(f"{where}: @param {pname}: invalid declaration ({e})") from None

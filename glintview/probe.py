@@ -1,0 +1,81 @@
+"""The ruler's adapter to the renderer: render the probe scene and measure it.
+
+A sweep point is a set of parameter changes applied to ``scenes/probe.toml``;
+:func:`measure_point` renders its ``ndf-ratio`` view (at several uv offsets
+when more independent pixels are wanted) and returns the exact model beside
+the measured figures.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Iterable, Mapping
+
+import numpy as np
+
+from glintview import ruler
+from glintview.scene import Scene
+from glintview.session import Session
+
+# Independent repeats move the texture by a whole number of uv units far
+# beyond the footprint, so that no texture cell is shared between repeats.
+REPEAT_SHIFT = 64.0
+
+
+@dataclass(frozen=True)
+class Point:
+    changes: Mapping[str, object]
+    model: ruler.Model
+    figures: ruler.Figures
+
+
+def ndf_ratio(session: Session, scene: Scene, size: int) -> np.ndarray:
+    session.renderer.render(scene.with_values({"render.view": "ndf-ratio"}), None, (size, size))
+    return session.renderer.read_hdr()[..., 0]
+
+
+def view_image(session: Session, scene: Scene, view: str, size: int) -> np.ndarray:
+    session.renderer.render(scene.with_values({"render.view": view}), None, (size, size))
+    return session.renderer.read_hdr()[..., 0]
+
+
+def measure_point(session: Session, base: Scene, changes: Mapping[str, object], size: int = 128,
+                  repeats: int = 1) -> Point:
+    scene = base.with_values(dict(changes))
+    offset = scene.values["probe.uv_offset"]
+    images = [ndf_ratio(session, scene.with_values({"probe.uv_offset": offset + REPEAT_SHIFT * r}), size)
+              for r in range(repeats)]
+    m = ruler.model(scene.values, size)
+    return Point(changes=dict(changes), model=m, figures=ruler.measure(images, m))
+
+
+def default_sweep(values: Mapping[str, object]) -> list[dict]:
+    """ACCURACY.md section 2 in a form that runs in seconds: one axis at a time.
+
+    Footprint size over 8 octaves in quarter-octave steps (crossing every
+    level transition), tilts 0 to 80 degrees, uv offsets 0, 1e3, 1e5, and
+    alpha_l / alpha_g from 0.05 to 0.9; the other settings are the scene's.
+    """
+    extent = values["probe.extent"]
+    points: list[dict] = []
+    for k in range(0, 33):
+        points.append({"probe.extent": extent * 2.0 ** (k / 4.0 - 4.0)})
+    for tilt in (30.0, 60.0, 75.0, 80.0):
+        points.append({"probe.tilt": tilt})
+    for offset in (1e3, 1e5):
+        points.append({"probe.uv_offset": offset})
+    ag = values["material.roughness"]
+    for ratio in (0.05, 0.2, 0.5, 0.9):
+        points.append({"material.micro_roughness": tuple(a * ratio for a in ag)})
+    return points
+
+
+def run_sweep(session: Session, base: Scene, points: Iterable[Mapping], size: int, repeats: int = 1,
+              progress=None) -> list[Point]:
+    points = list(points)
+    out = []
+    for i, changes in enumerate(points):
+        out.append(measure_point(session, base, changes, size, repeats))
+        if progress:
+            progress(i + 1, len(points))
+    return out

@@ -1,0 +1,222 @@
+"""The renderer: a depth pre-pass, the shading pass into an HDR float target, a tonemap pass.
+
+Each pass is a named unit bracketed by ``timer.section(name)``, so the
+timing harness and the viewer time them alike. The shading program of a
+method is ``mesh.vert`` + ``shade.frag`` with the method's file included
+(define ``GLINT_METHOD``); programs come from the shader library, which
+reloads them when a file changes.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+
+import moderngl
+import numpy as np
+
+from glintview import views
+from glintview.camera import camera_state
+from glintview.glsl.library import ShaderLibrary
+from glintview.params import light_of
+from glintview.programs import method_define
+from glintview.registry import Catalog
+from glintview.scene import Scene
+
+PASSES = ("depth", "shade", "tonemap")
+
+
+class NullTimer:
+    def section(self, name: str):
+        return contextlib.nullcontext()
+
+
+def split_offset(offset: float) -> tuple[int, float]:
+    """An offset as integer tile + fraction in [0, 1), done in float64 (shaders/README.md)."""
+    tile = math.floor(offset)
+    return int(tile), float(offset - tile)
+
+
+def set_uniforms(program: moderngl.Program, values: dict) -> None:
+    """Set the uniforms a program has; drivers drop unused ones, so others are skipped."""
+    for name, value in values.items():
+        member = program.get(name, None)
+        if member is None:
+            continue
+        if isinstance(member, moderngl.Uniform):
+            if isinstance(value, bytes):
+                member.write(value)
+            else:
+                member.value = value
+
+
+class _GpuMesh:
+    def __init__(self, ctx: moderngl.Context, mesh):
+        self.mesh = mesh  # keep alive: the cache is keyed by its id
+        self.vbo = ctx.buffer(mesh.interleaved().tobytes())
+        self.ibo = ctx.buffer(mesh.indices.tobytes())
+        lo, hi = mesh.positions.min(axis=0), mesh.positions.max(axis=0)
+        self.centre = (lo + hi) / 2.0
+        self.radius = float(np.linalg.norm(hi - lo) / 2.0) or 1.0
+
+    def release(self):
+        self.vbo.release()
+        self.ibo.release()
+
+
+class Renderer:
+    def __init__(self, ctx: moderngl.Context, library: ShaderLibrary, catalog: Catalog, timer=None):
+        self.ctx = ctx
+        self.library = library
+        self.catalog = catalog
+        self.timer = timer or NullTimer()
+        self.size: tuple[int, int] | None = None
+        self._meshes: dict[int, _GpuMesh] = {}
+        self._vaos: dict[tuple, moderngl.VertexArray] = {}
+        self._fullscreen: dict[int, moderngl.VertexArray] = {}
+        self.hdr = self.ldr = self.depth = self.hdr_fbo = self.ldr_fbo = None
+
+    # ------------------------------------------------------------ resources
+    def resize(self, size: tuple[int, int]) -> None:
+        if size == self.size:
+            return
+        self._release_targets()
+        self.size = size
+        self.hdr = self.ctx.texture(size, 4, dtype="f4")
+        self.hdr.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        self.depth = self.ctx.depth_renderbuffer(size)
+        self.hdr_fbo = self.ctx.framebuffer([self.hdr], self.depth)
+        self.ldr = self.ctx.texture(size, 4, dtype="f1")
+        self.ldr_fbo = self.ctx.framebuffer([self.ldr])
+
+    def shading_program(self, method: str):
+        return self.library.program("mesh.vert", "shade.frag", method_define(self.catalog, method))
+
+    def depth_program(self):
+        return self.library.program("mesh.vert", "depth.frag")
+
+    def tonemap_program(self):
+        return self.library.program("fullscreen.vert", "tonemap.frag")
+
+    def _gpu_mesh(self, mesh) -> _GpuMesh:
+        key = id(mesh)
+        if key not in self._meshes:
+            self._meshes[key] = _GpuMesh(self.ctx, mesh)
+        return self._meshes[key]
+
+    def _vao(self, handle, gpu: _GpuMesh) -> moderngl.VertexArray:
+        key = (id(handle), id(gpu))
+        cached = self._vaos.get(key)
+        if cached is not None and cached[0] == handle.generation:
+            return cached[1]
+        if cached is not None:
+            cached[1].release()
+        prog = handle.program
+        names = [n for n in gpu.mesh.VERTEX_ATTRIBUTES]
+        fmt = gpu.mesh.VERTEX_FORMAT.split()
+        present = [n in prog for n in names]
+        # attributes a program does not use are skipped by padding
+        layout = " ".join(f if p else f"{int(f[0]) * 4}x" for f, p in zip(fmt, present))
+        attrs = [n for n, p in zip(names, present) if p]
+        vao = self.ctx.vertex_array(prog, [(gpu.vbo, layout, *attrs)], index_buffer=gpu.ibo, index_element_size=4)
+        self._vaos[key] = (handle.generation, vao)
+        return vao
+
+    def _fullscreen_vao(self, handle) -> moderngl.VertexArray:
+        cached = self._fullscreen.get(id(handle))
+        if cached is not None and cached[0] == handle.generation:
+            return cached[1]
+        if cached is not None:
+            cached[1].release()
+        vao = self.ctx.vertex_array(handle.program, [])
+        self._fullscreen[id(handle)] = (handle.generation, vao)
+        return vao
+
+    # ------------------------------------------------------------ drawing
+    def uniforms(self, scene: Scene, camera: str | None, size: tuple[int, int], gpu: _GpuMesh) -> dict:
+        """Every uniform of the host-to-shader contract (shaders/README.md) for this frame."""
+        v = scene.values
+        method = self.catalog.methods[v["material.method"]]
+        out = {}
+        for p in self.catalog.registry:
+            if p.uniform and (p.key.count(".") == 1 or p.key.startswith(f"material.{method.name}.")):
+                out[p.uniform] = p.uniform_value(v[p.key])
+        cam = camera_state(scene.camera(camera), size, gpu.radius, gpu.centre)
+        light = light_of(v)
+        tile, frac = split_offset(v["probe.uv_offset"])
+        out.update(
+            uViewProj=cam.view_proj.tobytes(), uCameraPos=cam.position, uCameraForward=cam.forward,
+            uOrthographic=int(cam.ortho), uLightDirection=light.direction, uLightPosition=light.position,
+            uUvTile=(tile, tile), uUvFrac=(frac, frac),
+        )
+        return out
+
+    def render(self, scene: Scene, camera: str | None = None, size: tuple[int, int] | None = None) -> None:
+        """Draw all passes; the results stay in ``self.hdr`` (float) and ``self.ldr`` (8-bit sRGB)."""
+        size = size or scene.size
+        self.resize(size)
+        ctx = self.ctx
+        gpu = self._gpu_mesh(scene.mesh())
+        shade = self.shading_program(scene.values["material.method"])
+        depth = self.depth_program()
+        tonemap = self.tonemap_program()
+        uniforms = self.uniforms(scene, camera, size, gpu)
+        for handle in (shade, depth):
+            set_uniforms(handle.program, uniforms)
+
+        self.hdr_fbo.use()
+        ctx.viewport = (0, 0, *size)
+        self.hdr_fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
+        ctx.enable(moderngl.DEPTH_TEST)
+        with self.timer.section("depth"):
+            ctx.depth_func = "<"
+            self.hdr_fbo.color_mask = (False, False, False, False)
+            self._vao(depth, gpu).render(moderngl.TRIANGLES)
+        with self.timer.section("shade"):
+            # only the nearest surface is shaded: glint cost is not multiplied by overdraw
+            ctx.depth_func = "=="
+            self.hdr_fbo.color_mask = (True, True, True, True)
+            self.hdr_fbo.depth_mask = False
+            self._vao(shade, gpu).render(moderngl.TRIANGLES)
+            self.hdr_fbo.depth_mask = True
+        ctx.disable(moderngl.DEPTH_TEST)
+        ctx.depth_func = "<"
+        with self.timer.section("tonemap"):
+            self.ldr_fbo.use()
+            view = views.by_name(scene.values["render.view"])
+            self.hdr.use(0)
+            set_uniforms(tonemap.program, {
+                "uHdr": 0, "uView": views.index(view.name), "uExposure": scene.values["render.exposure"],
+                "uViewRange": (view.lo, view.hi), "uViewLog": int(view.log), "uBackground": (0.02, 0.02, 0.025),
+                "uRampPos": [p for p, _ in views.RAMP], "uRampColor": [c for _, c in views.RAMP],
+            })
+            self._fullscreen_vao(tonemap).render(moderngl.TRIANGLES, vertices=3)
+
+    def read_hdr(self) -> np.ndarray:
+        """The shading pass's result, (H, W, 4) float32, top row first."""
+        w, h = self.size
+        data = self.hdr_fbo.read(components=4, dtype="f4")
+        return np.frombuffer(data, dtype="f4").reshape(h, w, 4)[::-1].copy()
+
+    def read_ldr(self) -> np.ndarray:
+        """The tonemapped image, (H, W, 3) uint8, top row first."""
+        w, h = self.size
+        data = self.ldr_fbo.read(components=3)
+        return np.frombuffer(data, dtype="u1").reshape(h, w, 3)[::-1].copy()
+
+    # ------------------------------------------------------------ cleanup
+    def _release_targets(self):
+        for obj in (self.hdr_fbo, self.ldr_fbo, self.hdr, self.ldr, self.depth):
+            if obj is not None:
+                obj.release()
+
+    def release(self) -> None:
+        self._release_targets()
+        for _, vao in list(self._vaos.values()) + list(self._fullscreen.values()):
+            vao.release()
+        for gpu in self._meshes.values():
+            gpu.release()
+        self._vaos.clear()
+        self._fullscreen.clear()
+        self._meshes.clear()
+        self.size = None

@@ -1,0 +1,315 @@
+"""Scene files (TOML): geometry, cameras, light, material and render settings.
+
+Layout (every table optional but ``geometry``, or ``probe`` instead of it)::
+
+    [scene]     name, description
+    [geometry]  generator = "terrain", args = { ... }        (glintview.geometry)
+    [probe]     extent, tilt, uv_offset                      (ACCURACY.md section 2)
+    [camera]    default = "isotropic"
+    [camera.NAME]  position, target, up, fov | ortho = true, height
+    [light] [material] [material.METHOD] [render]            (glintview.params)
+    [render]    size = [W, H], exposure, view
+
+Every key is checked: an unknown key, a wrong type or a value out of range
+is an error naming the file and the dotted key, so a typo never passes.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+import tomllib
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Mapping
+
+from glintview import geometry
+from glintview.errors import BadInput
+from glintview.params import Registry, Values, check_constraints
+
+
+@dataclass(frozen=True)
+class Camera:
+    name: str
+    position: tuple[float, float, float]
+    target: tuple[float, float, float]
+    up: tuple[float, float, float] = (0.0, 0.0, 1.0)
+    fov: float = 45.0  # vertical, degrees (perspective)
+    ortho: bool = False
+    height: float = 2.0  # world units the image height covers (orthographic)
+    width: float | None = None  # world units the image width covers (orthographic); None: height * aspect
+
+
+@dataclass(frozen=True)
+class Scene:
+    path: Path | None
+    name: str
+    description: str
+    generator: str
+    args: Mapping[str, object]
+    cameras: Mapping[str, Camera]
+    default_camera: str
+    values: Values
+    size: tuple[int, int]
+    is_probe: bool = False
+
+    def with_values(self, changes: Mapping[str, object]) -> "Scene":
+        values = self.values.replace(changes)
+        check_constraints(values, self.label)
+        s = replace(self, values=values)
+        return _with_probe(s) if self.is_probe else s
+
+    @property
+    def label(self) -> str:
+        return str(self.path) if self.path else self.name
+
+    def camera(self, name: str | None) -> Camera:
+        name = name or self.default_camera
+        if name not in self.cameras:
+            raise BadInput(f"{self.label}: camera {name!r}: no such camera; expected one of {', '.join(self.cameras)}")
+        return self.cameras[name]
+
+    def mesh(self):
+        return geometry.build(self.generator, dict(self.args))
+
+
+_STRUCTURAL_TOP = {"scene", "geometry", "probe", "camera", "light", "material", "render"}
+_CAMERA_KEYS = {"position", "target", "up", "fov", "ortho", "height"}
+
+
+def load(path: str | os.PathLike, registry: Registry) -> Scene:
+    path = Path(path)
+    try:
+        raw = path.read_bytes()
+    except FileNotFoundError:
+        raise BadInput(f"{path}: no such scene file") from None
+    except OSError as e:
+        raise BadInput(f"{path}: cannot read: {e.strerror}") from None
+    try:
+        data = tomllib.loads(raw.decode("utf-8"))
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
+        raise BadInput(f"{path}: not valid TOML: {e}") from None
+    return parse(data, registry, str(path), path)
+
+
+def parse(data: dict, registry: Registry, where: str, path: Path | None = None) -> Scene:
+    for key in data:
+        if key not in _STRUCTURAL_TOP:
+            raise BadInput(f"{where}: {key}: unknown table; expected one of {', '.join(sorted(_STRUCTURAL_TOP))}")
+    meta = _table(data, "scene", where)
+    for key in meta:
+        if key not in ("name", "description"):
+            raise BadInput(f"{where}: scene.{key}: unknown key; expected name or description")
+    name = _string(meta.get("name", path.stem if path else "scene"), "scene.name", where)
+    description = _string(meta.get("description", ""), "scene.description", where)
+
+    is_probe = "probe" in data
+    if is_probe and "geometry" in data:
+        raise BadInput(f"{where}: geometry: a probe scene makes its own plane; remove [geometry] or [probe]")
+    geo = _table(data, "geometry", where)
+    for key in geo:
+        if key not in ("generator", "args"):
+            raise BadInput(f"{where}: geometry.{key}: unknown key; expected generator or args")
+    generator = "quad" if is_probe else _string(geo.get("generator"), "geometry.generator", where)
+    args = _table(geo, "args", where, prefix="geometry.")
+    geometry.validate(generator, args, where)
+
+    # Parameters: every remaining leaf must be a declared parameter.
+    values: dict[str, object] = {}
+    for table in ("light", "material", "render", "probe"):
+        for key, value in _leaves(_table(data, table, where), table):
+            if key == "render.size":
+                continue
+            values[key] = registry.get(key, where).parse(value, where)
+    merged = registry.defaults().replace(values)
+    check_constraints(merged, where)
+
+    render = _table(data, "render", where)
+    size = _size(render.get("size", [256, 256]), "render.size", where)
+
+    cameras, default_camera = _cameras(_table(data, "camera", where), where)
+    scene = Scene(
+        path=path, name=name, description=description, generator=generator, args=args, cameras=cameras,
+        default_camera=default_camera, values=merged, size=size, is_probe=is_probe,
+    )
+    if is_probe:
+        scene = _with_probe(scene)
+    elif not cameras:
+        raise BadInput(f"{where}: camera: a scene needs at least one [camera.NAME] table")
+    return scene
+
+
+def _with_probe(scene: Scene) -> Scene:
+    """ACCURACY.md section 2: an orthographic view of a plane turned about u.
+
+    The plane stays in the world's z = 0 plane, so its tangent frame is the
+    world frame (u = x, v = y, n = z) and the light's elevation and azimuth
+    are tangent-frame angles as the ruler defines them; the camera turns
+    instead, looking along -(0, sin t, cos t): the view direction in the
+    tangent frame is (0, sin t, cos t). The image width covers ``extent`` of
+    u, its height ``extent`` of the projected v, i.e. extent / cos t of v.
+    """
+    v = scene.values
+    extent, tilt = v["probe.extent"], math.radians(v["probe.tilt"])
+    s, c = math.sin(tilt), math.cos(tilt)
+    # A margin keeps the plane's edge out of the image; uv = world xy + offset
+    # (the offset is applied by the shader in split integer + fraction form).
+    w, h = 1.5 * extent, 1.5 * extent / c
+    args = {"width": w, "height": h, "uv_width": w, "uv_height": h}
+    camera = Camera(
+        name="probe", position=(0.0, 10.0 * extent * s, 10.0 * extent * c), target=(0.0, 0.0, 0.0),
+        up=(0.0, c, -s), ortho=True, height=extent, width=extent,
+    )
+    return replace(scene, generator="quad", args=args, cameras={"probe": camera}, default_camera="probe")
+
+
+def _cameras(table: dict, where: str) -> tuple[dict[str, Camera], str]:
+    default = table.get("default")
+    cams = {}
+    for name, spec in table.items():
+        if name == "default":
+            continue
+        key = f"camera.{name}"
+        if not isinstance(spec, dict):
+            raise BadInput(f"{where}: {key}: expected a table [camera.{name}] with position, target, ...")
+        for k in spec:
+            if k not in _CAMERA_KEYS:
+                raise BadInput(f"{where}: {key}.{k}: unknown key; expected one of {', '.join(sorted(_CAMERA_KEYS))}")
+        cams[name] = Camera(
+            name=name,
+            position=_vec3(spec.get("position"), f"{key}.position", where),
+            target=_vec3(spec.get("target", [0, 0, 0]), f"{key}.target", where),
+            up=_vec3(spec.get("up", [0, 0, 1]), f"{key}.up", where),
+            fov=_number(spec.get("fov", 45.0), f"{key}.fov", where, 1.0, 170.0),
+            ortho=_bool(spec.get("ortho", False), f"{key}.ortho", where),
+            height=_number(spec.get("height", 2.0), f"{key}.height", where, 1e-9, 1e9),
+        )
+    if default is None:
+        default = next(iter(cams), "")
+    elif not isinstance(default, str) or default not in cams:
+        raise BadInput(f"{where}: camera.default: expected the name of a [camera.NAME] table ({', '.join(cams)}), got {default!r}")
+    return cams, default
+
+
+def _table(data: dict, key: str, where: str, prefix: str = "") -> dict:
+    value = data.get(key, {})
+    if not isinstance(value, dict):
+        raise BadInput(f"{where}: {prefix}{key}: expected a table, got {value!r}")
+    return value
+
+
+def _leaves(table: dict, prefix: str):
+    for key, value in table.items():
+        dotted = f"{prefix}.{key}"
+        if isinstance(value, dict):
+            yield from _leaves(value, dotted)
+        else:
+            yield dotted, value
+
+
+def _string(value, key, where) -> str:
+    if not isinstance(value, str):
+        raise BadInput(f"{where}: {key}: expected a string, got {value!r}")
+    return value
+
+
+def _bool(value, key, where) -> bool:
+    if not isinstance(value, bool):
+        raise BadInput(f"{where}: {key}: expected true or false, got {value!r}")
+    return value
+
+
+def _number(value, key, where, lo, hi) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not (lo <= value <= hi):
+        raise BadInput(f"{where}: {key}: expected a number in [{lo:g}, {hi:g}], got {value!r}")
+    return float(value)
+
+
+def _vec3(value, key, where) -> tuple[float, float, float]:
+    if (not isinstance(value, list) or len(value) != 3
+            or any(isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x) for x in value)):
+        raise BadInput(f"{where}: {key}: expected [x, y, z], got {value!r}")
+    return tuple(float(x) for x in value)
+
+
+def _size(value, key, where) -> tuple[int, int]:
+    if (not isinstance(value, list) or len(value) != 2
+            or any(isinstance(x, bool) or not isinstance(x, int) or not 1 <= x <= 16384 for x in value)):
+        raise BadInput(f"{where}: {key}: expected [width, height] in pixels (1 to 16384), got {value!r}")
+    return (value[0], value[1])
+
+
+def parse_size(text: str, where: str = "--size") -> tuple[int, int]:
+    w, sep, h = text.lower().partition("x")
+    try:
+        size = (int(w), int(h))
+    except ValueError:
+        size = None
+    if not sep or size is None or not all(1 <= x <= 16384 for x in size):
+        raise BadInput(f"{where}: expected WIDTHxHEIGHT (1 to 16384 each), for example 256x256; got {text!r}")
+    return size
+
+
+# ---------------------------------------------------------------- writing
+
+def dumps(scene: Scene, registry: Registry) -> str:
+    """The scene as TOML text that :func:`parse` reads back to the same values."""
+    out = [f"[scene]\nname = {_toml(scene.name)}\ndescription = {_toml(scene.description)}\n"]
+    if not scene.is_probe:
+        out.append(f"[geometry]\ngenerator = {_toml(scene.generator)}\n")
+        if scene.args:
+            out.append("args = { " + ", ".join(f"{k} = {_toml(v)}" for k, v in scene.args.items()) + " }\n")
+        out.append("")
+        out.append(f"[camera]\ndefault = {_toml(scene.default_camera)}\n")
+        for cam in scene.cameras.values():
+            lines = [f"[camera.{cam.name}]", f"position = {_toml(cam.position)}", f"target = {_toml(cam.target)}",
+                     f"up = {_toml(cam.up)}", f"fov = {_toml(cam.fov)}"]
+            if cam.ortho:
+                lines += ["ortho = true", f"height = {_toml(cam.height)}"]
+            out.append("\n".join(lines) + "\n")
+    tables: dict[str, list[str]] = {}
+    for p in registry:
+        if p.key not in scene.values:
+            continue
+        table, _, leaf = p.key.rpartition(".")
+        if table == "probe" and not scene.is_probe:
+            continue
+        tables.setdefault(table, []).append(f"{leaf} = {_toml(scene.values[p.key])}")
+    tables.setdefault("render", []).insert(0, f"size = {_toml(list(scene.size))}")
+    for table, lines in tables.items():
+        out.append(f"[{table}]\n" + "\n".join(lines) + "\n")
+    return "\n".join(out)
+
+
+def save(scene: Scene, registry: Registry, path: str | os.PathLike) -> None:
+    """Write atomically: a crash or error never leaves a half-written file behind."""
+    path = Path(path)
+    text = dumps(scene, registry)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+
+
+def _toml(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        return repr(v) if math.isfinite(v) else ("inf" if v > 0 else "-inf") if not math.isnan(v) else "nan"
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_toml(x) for x in v) + "]"
+    raise TypeError(f"cannot write {v!r} as TOML")

@@ -1,0 +1,62 @@
+"""A headless working session: GL context, shader library, catalog and renderer together."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from glintview import context, paths, scene as scene_mod
+from glintview.errors import BadInput
+from glintview.glsl.library import ShaderLibrary
+from glintview.registry import catalog as make_catalog
+from glintview.renderer import Renderer
+
+
+def resolve_scene_path(name: str) -> Path:
+    """A scene argument: a path to a .toml file, or the name of one in scenes/."""
+    p = Path(name)
+    if p.suffix == ".toml" or os.sep in name or p.exists():
+        return p
+    candidate = paths.scenes_root() / f"{name}.toml"
+    if candidate.exists():
+        return candidate
+    known = ", ".join(sorted(x.stem for x in paths.scenes_root().glob("*.toml")))
+    raise BadInput(f"{name}: no such scene file, nor a scene of that name in {paths.scenes_root()} ({known})")
+
+
+def scene_names() -> list[str]:
+    return sorted(x.stem for x in paths.scenes_root().glob("*.toml"))
+
+
+class Session:
+    def __init__(self, ctx=None, shaders_root: Path | None = None, timer=None):
+        self.shaders_root = shaders_root or paths.shaders_root()
+        self.catalog = make_catalog(self.shaders_root)
+        self._own_ctx = ctx is None
+        self.ctx = ctx or context.headless()
+        self.library = ShaderLibrary(self.ctx, self.shaders_root)
+        self.renderer = Renderer(self.ctx, self.library, self.catalog, timer=timer)
+
+    @property
+    def registry(self):
+        return self.catalog.registry
+
+    def load_scene(self, name: str, assignments=(), overrides: dict | None = None) -> scene_mod.Scene:
+        scene = scene_mod.load(resolve_scene_path(name), self.registry)
+        changes = dict(overrides or {})
+        for text in assignments:
+            key, value = self.registry.parse_assignment(text)
+            changes[key] = value
+        return scene.with_values(changes) if changes else scene
+
+    def close(self) -> None:
+        self.renderer.release()
+        self.library.release()
+        if self._own_ctx:
+            self.ctx.release()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()

@@ -1,0 +1,179 @@
+// @method Zirr & Kaplanyan 2016: one binomial count per texture cell and half-vector cell, nested power-of-two grids
+// @param swizzle bool true "coherent index swizzle: each coarser level keeps a representative of the finer one"
+// @param hv_jitter bool true "per-texture-cell random offset of the half-vector grid, so glints do not change all at once"
+// @param hv_scale float 1.0 range=0.125:8 scale=log "half-vector cell width in units of alpha_l"
+// @param aniso_glints bool true "stretch the texture grid by the meso-roughness anisotropy (glints follow brushing)"
+// @param coverage choice count choices=weight|count "partly covered cells: weight their counts (talk) or count only the covered microdetails (exact variance)"
+// @param level_bias float 0.0 range=-4:4 "shift of the level of detail: negative is finer and sparkier, positive smoother"
+//
+// The method of the talk (talk-transcript.txt), every part switchable:
+//  1. biscale Beckmann, P_g = D_g / D_l(0)                      (lib/biscale.glsl)
+//  2. a nested power-of-two texture-space grid, the footprint sampled along
+//     its long axis, two levels blended by the fractional level  (lib/footprint.glsl)
+//  3. one binomial draw per (texture cell, half-vector cell)    (lib/binomial.glsl)
+//  4. a paraboloid half-vector grid, cells as wide as alpha_l, jittered per cell
+//  5. coherent index swizzling between levels
+//  6. anisotropic glints: the grid stretched by alpha_mu's anisotropy
+//  7. randomised density per cell (material.density_randomization)
+#include "lib/glint_api.glsl"
+#include "lib/biscale.glsl"
+#include "lib/hash.glsl"
+#include "lib/binomial.glsl"
+#include "lib/footprint.glsl"
+
+uniform bool p_swizzle;
+uniform bool p_hv_jitter;
+uniform float p_hv_scale;
+uniform bool p_aniso_glints;
+uniform int p_coverage;   // 0 weight, 1 count
+uniform float p_level_bias;
+
+#define ZK16_MAX_CELLS_PER_LEVEL 96
+const uint ZK16_SEED = 0x2016u;
+
+// The seed key of a cell. Talk: "always shift grid cell indices such that the
+// lowest bit is set" so that the seed of child 2j re-appears in parent j. We
+// strip the trailing zero bits of each axis and keep, beside the odd part,
+// the level at which that index first appeared (L + stripped bits): child
+// (2i, 2j) at level L and parent (i, j) at L + 1 share a key, while two cells
+// of one level never do (the bare odd part would give 1, 2, 4, 8 ... one
+// seed, which is why the original needed its start offset of ~100).
+uint axis_key(uint x, int L, out int first_level) {
+    if (x == 0u) {               // no odd part: a key of its own per level
+        first_level = L + 32;
+        return 0u;
+    }
+    int tz = findLSB(x);
+    first_level = L + tz;
+    return x >> uint(tz);
+}
+
+uvec4 cell_random(uvec2 cell, int L) {
+    uvec4 key;
+    if (p_swizzle) {
+        int lx, ly;
+        key.x = axis_key(cell.x, L, lx);
+        key.y = axis_key(cell.y, L, ly);
+        key.z = uint(lx + 1024) | (uint(ly + 1024) << 16u);
+    } else {
+        key.xy = cell;
+        key.z = uint(L + 1024);
+    }
+    key.w = ZK16_SEED;
+    return pcg4d(key);
+}
+
+struct LevelSum {
+    float k;      // counted reflecting microdetails (weighted in weight mode)
+    float n;      // microdetails they were counted from
+    float cells;  // cells visited with non-zero coverage
+};
+
+LevelSum zk16_level(Footprint f, int L, Biscale b, vec2 q, vec2 hv_cell) {
+    LevelSum s = LevelSum(0.0, 0.0, 0.0);
+    float cs = exp2(float(L));
+    uvec2 origin;
+    vec2 c;
+    cell_of_centre(f, L, origin, c);
+    float a = 0.5 * f.major / cs;   // half sides of the footprint rectangle, in cells
+    float h = 0.5 * f.minor / cs;
+    // Walk the columns of the dominant axis of the long side; in each column
+    // only the rows that the rectangle's strip crosses (a thick-line raster),
+    // so a 16:1 footprint at any angle visits about area + perimeter cells.
+    bool swap = abs(f.dir.y) > abs(f.dir.x);
+    vec2 e1 = swap ? f.dir.yx : f.dir;
+    vec2 e2 = vec2(-e1.y, e1.x);
+    vec2 cc = swap ? c.yx : c;
+    float hx = a * abs(e1.x) + h * abs(e1.y);
+    float hy = a * abs(e1.y) + h * abs(e1.x);
+    float slope = e1.y / e1.x;
+    float thick = h / abs(e1.x);
+    // a cell is treated as a square of half-width r in the rectangle's frame:
+    // exact coverage when the footprint is axis-aligned
+    float r = 0.5 * (abs(e1.x) + abs(e1.y));
+    float inv_cell_area = 1.0 / (4.0 * r * r);
+    float cell_n = uDensity * cs * cs;   // stretch preserves area: cs^2 of uv
+    int x0 = int(floor(cc.x - hx));
+    int x1 = int(floor(cc.x + hx));
+    int visited = 0;
+    for (int ix = x0; ix <= x1; ++ix) {
+        float xa = max(float(ix), cc.x - hx);
+        float xb = min(float(ix + 1), cc.x + hx);
+        float ya = cc.y + (xa - cc.x) * slope;
+        float yb = cc.y + (xb - cc.x) * slope;
+        int y0 = int(floor(max(min(ya, yb) - thick, cc.y - hy)));
+        int y1 = int(floor(min(max(ya, yb) + thick, cc.y + hy)));
+        for (int iy = y0; iy <= y1; ++iy) {
+            if (visited >= ZK16_MAX_CELLS_PER_LEVEL) break;
+            ++visited;
+            vec2 d = vec2(float(ix), float(iy)) + 0.5 - cc;
+            float da = dot(d, e1);
+            float db = dot(d, e2);
+            float w = max(0.0, min(da + r, a) - max(da - r, -a)) * max(0.0, min(db + r, h) - max(db - r, -h))
+                      * inv_cell_area;
+            if (w <= 0.0) continue;
+            ivec2 off = swap ? ivec2(iy, ix) : ivec2(ix, iy);
+            uvec2 cell = origin + uvec2(off);
+            uvec4 rnd = cell_random(cell, L);
+            float n = cell_n;
+            if (uDensityRandomization > 0.0) {
+                // talk: "randomize the microdetail density per texture grid
+                // cell"; log-normal with mean 1 so E[N] is unchanged
+                float sg = uDensityRandomization;
+                n *= exp(sg * normal_quantile(u01(rnd.x)) - 0.5 * sg * sg);
+            }
+            vec2 jitter = p_hv_jitter ? vec2(u01(rnd.z), u01(rnd.w)) : vec2(0.0);
+            ivec2 hc = ivec2(floor(q / hv_cell + jitter));
+            uvec4 hr = pcg4d(uvec4(rnd.x, rnd.y, uint(hc.x), uint(hc.y)));
+            float u = u01(hr.x);
+            float round_r = u01(rnd.y);  // fixed per cell: the cell's own microdetail count
+            if (p_coverage == 1) {
+                // count the microdetails inside the footprint only: a cell
+                // covered by w holds w n of them, so the footprint's total is
+                // Binomial(sum w n, P_g), the exact model's variance
+                float nw = w * n;
+                s.k += binomial_draw(nw, b.p, u, round_r);
+                s.n += nw;
+            } else {
+                s.k += w * binomial_draw(n, b.p, u, round_r);
+                s.n += w * n;
+            }
+            s.cells += 1.0;
+        }
+    }
+    return s;
+}
+
+GlintResult glint_ndf(GlintInput g) {
+    Biscale b = biscale(g.wm);
+    // Heitz: anisotropic roughness equals a stretched isotropic surface, so
+    // the grid is stretched (area-preserving) along the rougher meso axis
+    vec2 stretch = p_aniso_glints ? b.alpha_mu / sqrt(b.alpha_mu.x * b.alpha_mu.y) : vec2(1.0);
+    Footprint f = footprint(g.uv, g.uvTile, g.duvdx, g.duvdy, stretch, uMaxAnisotropy);
+    float lod = clamp(f.lod + p_level_bias, -31.0, 30.0);
+    float L0 = floor(lod);
+    float t = lod - L0;
+    // paraboloid map of the half vector; near the normal a slope s is 2 q,
+    // so cells of width alpha_l / 2 in q are one microdetail lobe wide
+    vec2 q = g.wm.xy / (1.0 + g.wm.z);
+    vec2 hv_cell = 0.5 * b.alpha_l * p_hv_scale;
+
+    float x0 = b.p, x1 = b.p, cells = 0.0;
+    if (t < 0.9999) {
+        LevelSum s = zk16_level(f, int(L0), b, q, hv_cell);
+        x0 = s.n > 0.0 ? s.k / s.n : b.p;
+        cells += s.cells;
+    }
+    if (t > 0.0001) {
+        LevelSum s = zk16_level(f, int(L0) + 1, b, q, hv_cell);
+        x1 = s.n > 0.0 ? s.k / s.n : b.p;
+        cells += s.cells;
+    }
+    GlintResult r;
+    r.D = mix(x0, x1, t) * b.peak;   // (K / N) D_l(0)
+    r.level = lod;
+    r.cells = cells;
+    r.expected = uDensity * f.area * b.p;
+    r.anisotropy = f.major / f.minor;
+    return r;
+}

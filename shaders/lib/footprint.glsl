@@ -1,0 +1,63 @@
+// The pixel footprint in texture space, and exact cell indices far from the origin.
+//
+// Talk: "a stable nested texture-space power-of-2 grid ... which also enables
+// us to leverage proven methods of anisotropic texture filtering". The
+// footprint is the pixel's parallelogram (dFdx, dFdy of uv), replaced by the
+// rectangle of the same area along its longer side; the short side is held
+// to at least 1/max_aniso of the long one (the talk limits anisotropy to 16).
+//
+// Precision: the position is split into an integer cell of the level-0 grid
+// (base) and a fraction; the split is done once per pixel in double precision
+// from the integer tile of the offset, so cell indices stay exact wherever
+// |index| < 2^31 at level 0 and the pixel is resolved by the float fraction
+// (see shaders/README.md). Finer levels shift the integer base left (wrapping
+// modulo 2^32, which the hash does not mind); coarser ones shift it right.
+
+struct Footprint {
+    ivec2 base;   // integer part of the grid-space pixel centre
+    vec2 frac;    // fractional part, in [0, 1)
+    vec2 dir;     // unit direction of the long side, grid space
+    float major;  // long side, grid units
+    float minor;  // short side after the anisotropy clamp
+    float area;   // major * minor (the pixel's area unless clamped)
+    float lod;    // log2(minor): the level whose cells the short side spans
+};
+
+// stretch scales texture space into grid space (anisotropic glints); it must
+// preserve area (stretch.x * stretch.y == 1) so that densities stay per uv area.
+Footprint footprint(vec2 uv, ivec2 tile, vec2 duvdx, vec2 duvdy, vec2 stretch, float max_aniso) {
+    Footprint f;
+    dvec2 p = (dvec2(tile) + dvec2(uv)) / dvec2(stretch);
+    dvec2 fl = floor(p);
+    f.base = ivec2(fl);
+    f.frac = clamp(vec2(p - fl), vec2(0.0), vec2(0.99999994));
+    vec2 dx = duvdx / stretch;
+    vec2 dy = duvdy / stretch;
+    float lx = length(dx);
+    float ly = length(dy);
+    float major = max(lx, ly);
+    f.dir = major > 0.0 ? (lx >= ly ? dx : dy) / major : vec2(1.0, 0.0);
+    float minor = major > 0.0 ? abs(dx.x * dy.y - dx.y * dy.x) / major : 0.0;
+    minor = max(max(minor, major / max(max_aniso, 1.0)), 1e-30);
+    f.major = max(major, minor);
+    f.minor = minor;
+    f.area = f.major * f.minor;
+    f.lod = log2(minor);
+    return f;
+}
+
+// Integer index of the level-L cell (cell size 2^L grid units) that holds
+// the pixel centre, and the centre's position inside it in cell units.
+void cell_of_centre(Footprint f, int L, out uvec2 cell, out vec2 inside) {
+    if (L <= 0) {
+        float s = exp2(float(-L));      // exact: a power of two
+        vec2 fs = f.frac * s;
+        vec2 fl = floor(fs);
+        cell = (uvec2(f.base) << uint(-L)) + uvec2(ivec2(fl));
+        inside = fs - fl;
+    } else {
+        ivec2 o = f.base >> L;          // arithmetic shift: floor division
+        cell = uvec2(o);
+        inside = (vec2(f.base - (o << L)) + f.frac) * exp2(float(-L));
+    }
+}
