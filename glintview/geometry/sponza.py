@@ -41,7 +41,7 @@ def _ring(z: float, inner, outer, up: bool) -> list[Mesh]:
 
 
 def _column(base, height: float, radius: float, n_around: int, n_up: int) -> Mesh:
-    """A column: tapering shaft between a moulded base and a flared capital, closed on top."""
+    """A column: tapering shaft between a moulded base and a flared capital, closed at both ends."""
     base = np.asarray(base, dtype=np.float64)
 
     def surface(s, t):
@@ -60,21 +60,27 @@ def _column(base, height: float, radius: float, n_around: int, n_up: int) -> Mes
         return np.stack([r * np.cos(theta), r * np.sin(theta), height * zeta], axis=-1) + base
 
     shaft = grid(n_around, n_up, surface, uv_scale=(2.0 * np.pi * radius, height))
-    # Close the capital with a flat top: it is wider than the arch wall it
-    # carries, so from the galleries and above it would otherwise show hollow.
-    rim = shaft.positions[n_up * (n_around + 1) :]
-    center = base + [0.0, 0.0, height]
-    positions = np.vstack([center, rim])
-    i = np.arange(1, n_around + 1)
-    count = positions.shape[0]
-    lid = from_arrays(
-        positions,
-        np.tile([0.0, 0.0, 1.0], (count, 1)),
-        np.tile([1.0, 0.0, 0.0], (count, 1)),
-        positions[:, :2] - center[:2],
-        np.stack([np.zeros(n_around, dtype=np.int64), i, i + 1], -1),
-    )
-    return merge([shaft, lid])
+    # Flat ends: the capital is wider than the arch wall it carries and the
+    # upper storey's bases overhang the gallery floor, so from the galleries,
+    # from above and from below an open end would show the column hollow.
+    lids = [shaft]
+    for row, z, up in ((0, 0.0, False), (n_up, height, True)):
+        rim = shaft.positions[row * (n_around + 1) : (row + 1) * (n_around + 1)]
+        center = base + [0.0, 0.0, z]
+        positions = np.vstack([center, rim])
+        i = np.arange(1, n_around + 1)
+        fan = np.stack([np.zeros(n_around, dtype=np.int64), i, i + 1] if up else [np.zeros(n_around, dtype=np.int64), i + 1, i], -1)
+        count = positions.shape[0]
+        lids.append(
+            from_arrays(
+                positions,
+                np.tile([0.0, 0.0, 1.0 if up else -1.0], (count, 1)),
+                np.tile([1.0, 0.0, 0.0], (count, 1)),
+                positions[:, :2] - center[:2],
+                fan,
+            )
+        )
+    return merge(lids)
 
 
 def _bay(center, facing, span: float, thickness: float, z_impost: float, z_top: float, n_arch: int, n_up: int) -> list[Mesh]:
@@ -126,7 +132,7 @@ def sponza(
     ``bays_long`` bays along each long side and ``bays_short`` along each
     short side rings the open courtyard, two storeys of ``storey`` units, the
     upper one on the gallery floor, under a flat gallery roof. ``detail`` sets
-    the columns' resolution (detail x detail quads each), about 260,000
+    the columns' resolution (detail x detail quads each), about 262,000
     triangles in all by default. uv: one unit per world unit.
     """
     L, W, g, h = float(length), float(width), float(gallery), float(storey)

@@ -19,7 +19,6 @@ leaks on failure, as it does).
 from __future__ import annotations
 
 import ctypes
-import ctypes.util
 import os
 import time
 from pathlib import Path
@@ -27,6 +26,7 @@ from typing import Mapping
 
 import moderngl
 
+from glintview import rawgl
 from glintview.errors import BadInput
 from glintview.glsl.errors import ShaderError, locations_in, rewrite_log
 from glintview.glsl.preprocess import Source, display, preprocess
@@ -243,9 +243,7 @@ class _RawGL:
         u, i, s = ctypes.c_uint, ctypes.c_int, ctypes.c_char_p
 
         def fn(name, restype, *argtypes):
-            f = getattr(lib, name)
-            f.restype, f.argtypes = restype, argtypes
-            return f
+            return rawgl.function(lib, name, restype, *argtypes)
 
         self.CreateShader = fn("glCreateShader", u, u)
         self.ShaderSource = fn("glShaderSource", None, u, i, ctypes.POINTER(s), ctypes.POINTER(i))
@@ -265,16 +263,13 @@ class _RawGL:
     def load(cls) -> _RawGL | None:
         """The GL library's entry points (glvnd's libOpenGL dispatches to the current
         context, EGL or GLX alike), or None where none loads."""
-        names = ("libOpenGL.so.0", "libGL.so.1", lambda: ctypes.util.find_library("OpenGL"), lambda: ctypes.util.find_library("GL"))
-        for name in names:
-            name = name() if callable(name) else name
-            if not name:
-                continue
-            try:
-                return cls(ctypes.CDLL(name))
-            except (OSError, AttributeError):
-                continue
-        return None
+        lib = rawgl.library()
+        if lib is None:
+            return None
+        try:
+            return cls(lib)
+        except AttributeError:
+            return None
 
     def compile(self, kind: int, text: str) -> tuple[int, bool, str]:
         """``(shader, compiled, log)``; the caller deletes ``shader``."""

@@ -1,0 +1,49 @@
+"""The main job (``make run``): open the viewer where there is a display; else render headless.
+
+Without a display (or where the window cannot open) it renders the default
+scene to ``out/glintview.png``, says where, and how to open the viewer.
+"""
+
+import importlib.util
+import os
+from pathlib import Path
+
+from glintview.output import write_png
+from glintview.session import Session
+
+NAME = "start"
+HELP = "open the viewer on the default scene, or render it headless without a display"
+
+DEFAULT_SCENE = "snow"
+FALLBACK_SCENE = "fullscreen"
+
+
+def configure(p):
+    p.add_argument("scene", nargs="?", help="scene to show (default: snow)")
+    p.add_argument("-o", "--output", default="out/glintview.png", help="headless image (default out/glintview.png)")
+    p.add_argument("--headless", action="store_true", help="render headless even where there is a display")
+
+
+def _default_scene() -> str:
+    from glintview.session import scene_names
+
+    return DEFAULT_SCENE if DEFAULT_SCENE in scene_names() else FALLBACK_SCENE
+
+
+def run(args) -> int:
+    scene_name = args.scene or _default_scene()
+    has_viewer = importlib.util.find_spec("glintview.viewer") is not None
+    if os.environ.get("DISPLAY") and has_viewer and not args.headless:
+        from glintview.commands import view
+
+        return view.run(view.defaults(scene_name))
+    out = Path(args.output)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with Session() as s:
+        scene = s.load_scene(scene_name)
+        s.renderer.render(scene)
+        write_png(out, s.renderer.read_ldr())
+    print(f"rendered {scene.label} headless: {out.resolve()}")
+    if has_viewer:
+        print("no display here: on a desktop, `make run` (or `.venv/bin/glintview view SCENE`) opens the viewer")
+    return 0

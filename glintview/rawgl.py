@@ -1,0 +1,32 @@
+"""The system GL library through ctypes, for the few calls moderngl does not offer well.
+
+glvnd's libOpenGL dispatches to whichever context is current (EGL or GLX),
+so these calls act on moderngl's context. Used for leak-free compile checks
+(glintview.glsl.library) and 64-bit, non-blocking timer queries
+(glintview.timing).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import ctypes.util
+import functools
+
+
+@functools.lru_cache(maxsize=1)
+def library() -> ctypes.CDLL | None:
+    candidates = ("libOpenGL.so.0", "libGL.so.1", ctypes.util.find_library("OpenGL"), ctypes.util.find_library("GL"))
+    for name in candidates:
+        if not name:
+            continue
+        try:
+            return ctypes.CDLL(name)
+        except OSError:
+            continue
+    return None
+
+
+def function(lib: ctypes.CDLL, name: str, restype, *argtypes):
+    f = getattr(lib, name)
+    f.restype, f.argtypes = restype, argtypes
+    return f
