@@ -8,6 +8,7 @@ the measured figures.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Iterable, Mapping
 
@@ -39,9 +40,26 @@ def view_image(session: Session, scene: Scene, view: str, size: int) -> np.ndarr
     return session.renderer.read_hdr()[..., 0]
 
 
+def repeats_for(m: ruler.Model, size: int, target_se: float, most: int = 64) -> int:
+    """Independent images needed for a standard error of the mean of ``target_se``.
+
+    Under the exact model a pixel has standard deviation sigma; neighbouring
+    pixels share texture cells, which we allow for with a factor
+    ruler.CORRELATION_ALLOWANCE on the variance of the mean (measured: the
+    batch-means SE is 1.2 to 1.8 times the iid one at these footprints).
+    """
+    if not math.isfinite(m.sigma):
+        return most
+    pixels = ruler.CORRELATION_ALLOWANCE * (m.sigma / target_se) ** 2
+    return max(1, min(most, math.ceil(pixels / (size * size))))
+
+
 def measure_point(session: Session, base: Scene, changes: Mapping[str, object], size: int = 128,
-                  repeats: int = 1) -> Point:
+                  repeats: int | None = None, target_se: float = 0.004) -> Point:
+    """Render and measure one sweep point; ``repeats`` None chooses enough images for ``target_se``."""
     scene = base.with_values(dict(changes))
+    if repeats is None:
+        repeats = repeats_for(ruler.model(scene.values, size), size, target_se)
     offset = scene.values["probe.uv_offset"]
     images = [ndf_ratio(session, scene.with_values({"probe.uv_offset": offset + REPEAT_SHIFT * r}), size)
               for r in range(repeats)]
@@ -58,10 +76,14 @@ def default_sweep(values: Mapping[str, object]) -> list[dict]:
     """
     extent = values["probe.extent"]
     points: list[dict] = []
+    # A over 8 octaves in quarter octaves: the linear size over 4 octaves in
+    # eighths, crossing four level transitions with eight points each
     for k in range(0, 33):
-        points.append({"probe.extent": extent * 2.0 ** (k / 4.0 - 4.0)})
+        points.append({"probe.extent": extent * 2.0 ** (k / 8.0 - 2.0)})
     for tilt in (30.0, 60.0, 75.0, 80.0):
-        points.append({"probe.tilt": tilt})
+        # the light follows the view's mirror direction (10 degrees higher),
+        # so the half vector stays near the normal, where glints are
+        points.append({"probe.tilt": tilt, "light.elevation": min(90.0 - tilt + 10.0, 90.0), "light.azimuth": -90.0})
     for offset in (1e3, 1e5):
         points.append({"probe.uv_offset": offset})
     ag = values["material.roughness"]
@@ -70,12 +92,12 @@ def default_sweep(values: Mapping[str, object]) -> list[dict]:
     return points
 
 
-def run_sweep(session: Session, base: Scene, points: Iterable[Mapping], size: int, repeats: int = 1,
-              progress=None) -> list[Point]:
+def run_sweep(session: Session, base: Scene, points: Iterable[Mapping], size: int, repeats: int | None = None,
+              progress=None, target_se: float = 0.004) -> list[Point]:
     points = list(points)
     out = []
     for i, changes in enumerate(points):
-        out.append(measure_point(session, base, changes, size, repeats))
+        out.append(measure_point(session, base, changes, size, repeats, target_se))
         if progress:
             progress(i + 1, len(points))
     return out

@@ -96,6 +96,7 @@ class Figures:
 
 
 BLOCK = 16  # pixels per side of a batch-means block
+CORRELATION_ALLOWANCE = 3.0  # variance inflation of a mean over neighbouring pixels (see probe.repeats_for)
 
 
 def block_standard_error(x: np.ndarray, block: int = BLOCK) -> float:
@@ -124,6 +125,10 @@ def measure(images, m: Model) -> Figures:
     mean = float(xs.mean())
     ses = [block_standard_error(np.where(np.isfinite(i), i, mean)) for i in images]
     se = math.sqrt(sum(s * s for s in ses)) / len(ses)
+    # a sparse image can show no glint at all and so no spread of its own:
+    # never claim less error than independent pixels of the exact law would have
+    if math.isfinite(m.sigma):
+        se = max(se, m.sigma / math.sqrt(x.size))
     std = float(xs.std())
     zero = float(np.mean(xs == 0.0))
     return Figures(

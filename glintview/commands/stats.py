@@ -20,7 +20,7 @@ def configure(p):
     p.add_argument("--scene", default="probe", help="a probe scene (default: scenes/probe.toml)")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a parameter (repeatable)")
     p.add_argument("--size", type=int, default=128, help="image width and height in pixels (default 128)")
-    p.add_argument("--repeats", type=int, default=2, help="independent images per point (default 2)")
+    p.add_argument("--repeats", type=int, help="independent images per point (default: enough for a 0.4%% standard error)")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
 
 
@@ -37,7 +37,7 @@ def _fmt(v):
 def run(args) -> int:
     from glintview.errors import BadInput
 
-    if not 8 <= args.size <= 2048 or not 1 <= args.repeats <= 64:
+    if not 8 <= args.size <= 2048 or (args.repeats is not None and not 1 <= args.repeats <= 64):
         raise BadInput("--size must be 8 to 2048 and --repeats 1 to 64")
     with Session() as s:
         base = s.load_scene(args.scene, args.set, {"material.density_randomization": 0.0}
@@ -55,7 +55,7 @@ def run(args) -> int:
              "N": p.model.N, "P_g": p.model.P_g, "expected": p.model.expected, "sigma_exact": p.model.sigma,
              "p_zero": p.model.p_zero, **p.figures.as_dict()} for p in points]}, indent=1))
         return 0
-    print(f"method {method}, {args.size}x{args.size} px, {args.repeats} image(s) per point")
+    print(f"method {method}, {args.size}x{args.size} px, {args.repeats or 'adaptive'} image(s) per point")
     head = f"{'point':<34} {'N':>10} {'P_g':>8} {'N P_g':>9} {'bias':>8} {'+-se':>7} {'contrast':>8} {'zero err':>9}"
     print(head)
     print("-" * len(head))

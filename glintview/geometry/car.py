@@ -48,13 +48,15 @@ def _disc(center, normal, radius: float, n_around: int, n_rings: int) -> Mesh:
     a, b, c, d = ring[:-1], nxt[:-1], ring[1:], nxt[1:]
     quads = np.concatenate([np.stack([a, c, d], -1).reshape(-1, 3), np.stack([a, d, b], -1).reshape(-1, 3)])
     count = positions.shape[0]
-    return from_arrays(positions, np.tile(n, (count, 1)), np.tile(e1, (count, 1)), local + radius, np.vstack([fan, quads]))
+    normals, tangents = np.tile(n, (count, 1)), np.tile(e1, (count, 1))
+    return from_arrays(positions, normals, tangents, local + radius, np.vstack([fan, quads]))
 
 
-def _tip_cap(body: Mesh, nu: int, nv: int, column: int, tip, normal, facing_s: bool) -> Mesh:
+def _tip_cap(body: Mesh, nu: int, nv: int, column: int, tip, normal, tip_at_start: bool) -> Mesh:
     """Close the end ring of grid column ``column`` with a fan to the point ``tip``.
 
-    ``facing_s``: the tip lies on the -s side of the ring (winding as the grid's).
+    ``tip_at_start``: the tip lies on the -s side of the ring (column 0), which
+    decides the winding that matches the grid's.
     """
     ring = np.arange(nv + 1) * (nu + 1) + column
     positions = np.vstack([tip, body.positions[ring]])
@@ -62,7 +64,8 @@ def _tip_cap(body: Mesh, nu: int, nv: int, column: int, tip, normal, facing_s: b
     tangents = np.vstack([[0.0, 1.0, 0.0], body.tangents[ring]])
     uvs = np.vstack([[body.uvs[ring[0], 0], 0.5 * body.uvs[ring[-1], 1]], body.uvs[ring]])
     j = np.arange(1, nv + 1)
-    tris = np.stack([np.zeros(nv, dtype=np.int64), j, j + 1], -1) if facing_s else np.stack([np.zeros(nv, dtype=np.int64), j + 1, j], -1)
+    apex = np.zeros(nv, dtype=np.int64)
+    tris = np.stack([apex, j, j + 1] if tip_at_start else [apex, j + 1, j], -1)
     return from_arrays(positions, normals, tangents, uvs, tris)
 
 
@@ -108,7 +111,7 @@ def car(
         cabin = cabin_height * np.exp(-(((xi + 0.15) / 0.42) ** 4))
         upper = np.maximum(sz, 0.0) ** 2
         y = hw * w * cy * (1.0 - 0.3 * (cabin / cabin_height) * upper)
-        # The hood sits lower than the boot.
+        # The hood sits lower than the boot, and the underside rises towards the nose.
         z = z_center + body_half * (1.0 - 0.15 * xi) * w * sz + cabin * w * upper
         return np.stack([a * xi, y, z], axis=-1), w
 
@@ -125,11 +128,12 @@ def car(
         return p - (groove_depth * w * g)[..., None] * n
 
     nu, nv = int(along), int(around)
-    perimeter = 2.0 * np.pi * hw * 0.8
+    # v in world units around the middle section, where the body is largest.
+    outline = base(np.full(1025, 0.5), np.linspace(0.0, 1.0, 1025))[0]
+    perimeter = float(np.linalg.norm(np.diff(outline, axis=0), axis=1).sum())
     body = grid(nu, nv, surface, uv_scale=(length, perimeter))
-    z_tip = z_center
-    nose = _tip_cap(body, nu, nv, nu, [a, 0.0, z_tip], [1.0, 0.0, 0.0], facing_s=False)
-    tail = _tip_cap(body, nu, nv, 0, [-a, 0.0, z_tip], [-1.0, 0.0, 0.0], facing_s=True)
+    nose = _tip_cap(body, nu, nv, nu, [a, 0.0, z_center], [1.0, 0.0, 0.0], tip_at_start=False)
+    tail = _tip_cap(body, nu, nv, 0, [-a, 0.0, z_center], [-1.0, 0.0, 0.0], tip_at_start=True)
 
     parts = [body, nose, tail]
     tyre_r, tyre_w = 0.28 * wheel_radius, 0.33 * wheel_radius

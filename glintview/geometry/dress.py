@@ -26,12 +26,14 @@ def dress(
     in ``folds`` main folds (integer) whose depth grows to ``fold_depth`` at the
     hem; the bodice has an elliptical, body-like cross-section; a belt rings
     the waist. ``around`` x ``down`` quads for the gown (96,000 triangles by
-    default) plus 4,000 for the belt. u runs around the body and v down from
-    the neckline, both in world units measured along the cloth.
+    default) plus 4,000 for the belt. u runs around the body (clockwise seen
+    from above) and v down from the neckline, both in world units measured
+    along the cloth.
     """
     H = float(height)
     z_waist, z_hip, z_bust = 0.70 * H, 0.60 * H, 0.90 * H
     r_waist, r_bust = 0.075 * H, 0.1 * H
+    depth_ratio = 0.78  # front-to-back over side-to-side, above the hips
     k = int(folds)
 
     def profile(z):
@@ -68,26 +70,27 @@ def dress(
         r = profile(z) + depth * f
         # Bodies are shallower front to back than side to side; the skirt
         # falls back to round below the hips.
-        ellipse = 0.78 + 0.22 * (1.0 - _smoothstep(0.3 * H, z_hip, z))
+        ellipse = depth_ratio + (1.0 - depth_ratio) * (1.0 - _smoothstep(0.3 * H, z_hip, z))
         # Fold crests lift the hem a little off the floor, as cloth does.
         lift = 0.01 * H * np.clip(1.0 + f, 0.0, None) * np.clip(1.0 - z / (0.12 * H), 0.0, 1.0) ** 2
         return np.stack([r * np.cos(theta), ellipse * r * np.sin(theta), z + lift], axis=-1)
 
     body = grid(int(around), int(down), gown, uv_scale=(u_length, cloth_length))
 
-    # The belt: a flat band of superelliptic section following the waist.
-    e_w = 0.78
+    # The belt: a flat band of superelliptic section following the waist,
+    # run clockwise like the gown so that +u goes the same way round on both.
+    e_w = depth_ratio
     band_r, band_h, band_c = 0.006 * H, 0.02 * H, r_waist + 0.003 * H
 
     def belt(s, t):
-        theta = 2.0 * np.pi * s
+        theta = -2.0 * np.pi * s
         psi = 2.0 * np.pi * t
         c, w = np.cos(theta), np.sin(theta)
         out = np.stack([e_w * c, w], axis=-1)
         out /= np.linalg.norm(out, axis=-1, keepdims=True)
         cp, sp = np.cos(psi), np.sin(psi)
         radial = band_r * np.sign(cp) * np.abs(cp) ** 0.5
-        vertical = band_h * np.sign(sp) * np.abs(sp) ** 0.5
+        vertical = -band_h * np.sign(sp) * np.abs(sp) ** 0.5
         x = band_c * c + radial * out[..., 0]
         y = e_w * band_c * w + radial * out[..., 1]
         return np.stack([x, y, z_waist + vertical], axis=-1)

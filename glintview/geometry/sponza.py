@@ -30,6 +30,20 @@ def _horizontal(origin, a, b, up: bool) -> Mesh:
     return _rect(origin, a, b, round(np.linalg.norm(a)), round(np.linalg.norm(b)))
 
 
+def _box_sides(half_x: float, half_y: float, height: float, inward: bool) -> list[Mesh]:
+    """The four vertical sides, z = 0 to height, of a centred box, facing in or out."""
+    sides = []
+    for axis, sign in ((0, 1.0), (0, -1.0), (1, 1.0), (1, -1.0)):
+        out = np.zeros(3)
+        out[axis] = sign
+        normal = -out if inward else out
+        along = np.cross(_Z, normal)  # cross(along, z) = normal: the side faces along normal
+        half_along = half_y if axis == 0 else half_x
+        origin = out * (half_x if axis == 0 else half_y) - along * half_along
+        sides.append(_rect(origin, 2.0 * half_along * along, height * _Z, 2.0 * half_along, height))
+    return sides
+
+
 def _ring(z: float, inner, outer, up: bool) -> list[Mesh]:
     """The horizontal frame between two centred rectangles (half sizes inner, outer) at height z."""
     (ix, iy), (ox, oy) = inner, outer
@@ -69,7 +83,8 @@ def _column(base, height: float, radius: float, n_around: int, n_up: int) -> Mes
         center = base + [0.0, 0.0, z]
         positions = np.vstack([center, rim])
         i = np.arange(1, n_around + 1)
-        fan = np.stack([np.zeros(n_around, dtype=np.int64), i, i + 1] if up else [np.zeros(n_around, dtype=np.int64), i + 1, i], -1)
+        apex = np.zeros(n_around, dtype=np.int64)
+        fan = np.stack([apex, i, i + 1] if up else [apex, i + 1, i], -1)
         count = positions.shape[0]
         lids.append(
             from_arrays(
@@ -83,7 +98,9 @@ def _column(base, height: float, radius: float, n_around: int, n_up: int) -> Mes
     return merge(lids)
 
 
-def _bay(center, facing, span: float, thickness: float, z_impost: float, z_top: float, n_arch: int, n_up: int) -> list[Mesh]:
+def _bay(
+    center, facing, span: float, thickness: float, z_impost: float, z_top: float, n_arch: int, n_up: int
+) -> list[Mesh]:
     """The wall over one round arch between two columns, ``span`` between their axes.
 
     ``center``: the point midway between the column axes (z ignored);
@@ -110,7 +127,8 @@ def _bay(center, facing, span: float, thickness: float, z_impost: float, z_top: 
 
     def soffit(s, t):
         theta = np.pi * (1.0 - s)[..., None]
-        return c + d * radius * np.cos(theta) + _Z * (z_impost + radius * np.sin(theta)) + m * thickness * (t[..., None] - 0.5)
+        arch = c + d * radius * np.cos(theta) + _Z * (z_impost + radius * np.sin(theta))
+        return arch + m * thickness * (t[..., None] - 0.5)
 
     return [spandrel(1.0), spandrel(-1.0), grid(n_arch, 2, soffit, uv_scale=(np.pi * radius, thickness))]
 
@@ -140,19 +158,16 @@ def sponza(
     top = 2.0 * h
     wall_h = top + 0.5
     cx, cy = 0.5 * L - g, 0.5 * W - g  # the arcade's column axes run along x = +-cx, y = +-cy
-    # The floor is finer than flat needs: per-vertex lighting and fog want it.
+    # Three quads per unit, finer than a flat floor needs: the extra triangles
+    # bring the scene to the paper's count where they cost least.
     parts = [_rect([-0.5 * L, -0.5 * W, 0.0], [L, 0, 0], [0, W, 0], 3 * L, 3 * W)]
-
-    thickness = 1.6 * column_radius  # of the arcade's walls: narrower than the capitals they sit on
+    thickness = 1.6 * column_radius  # of the arcade's walls, narrower than the capitals they rest on
     wall = 0.5
 
-    # Enclosing walls: an inner face, an outer one and a top, so the building
-    # also holds up seen from outside or above.
-    for sign in (1.0, -1.0):
-        for half_l, half_w, facing in ((0.5 * L, 0.5 * W, 1.0), (0.5 * L + wall, 0.5 * W + wall, -1.0)):
-            # Along +-x or +-y, then up: the face looks along (edge x z); pick the edge so it faces in or out.
-            parts.append(_rect([-sign * facing * half_l, sign * half_w, 0.0], [sign * facing * 2 * half_l, 0, 0], [0, 0, wall_h], 2 * half_l, wall_h))
-            parts.append(_rect([sign * half_l, sign * facing * half_w, 0.0], [0, -sign * facing * 2 * half_w, 0], [0, 0, wall_h], 2 * half_w, wall_h))
+    # Enclosing walls with an outer face and a top too, so the building also
+    # holds up seen from outside or above.
+    parts += _box_sides(0.5 * L, 0.5 * W, wall_h, inward=True)
+    parts += _box_sides(0.5 * L + wall, 0.5 * W + wall, wall_h, inward=False)
     parts += _ring(wall_h, (0.5 * L, 0.5 * W), (0.5 * L + wall, 0.5 * W + wall), up=True)
 
     # Gallery floor (upper storey) and roof: slabs 0.3 thick over the ring

@@ -36,7 +36,7 @@ def terrain(
     Heights run from 0 to ``height``: rolling fractal value noise (``octaves``
     octaves from a numpy RNG seeded with ``seed``, so every build is the same)
     stretched into drifts lying across the wind blowing at angle ``wind``
-    (radians from +x), plus sharper wind-carved crests. ``resolution`` quads a
+    (radians from +x), plus rounded wind-carved crests. ``resolution`` quads a
     side, 2 * resolution**2 triangles (31,752 by default). u runs along +x and
     v along +y, one unit per world unit.
     """

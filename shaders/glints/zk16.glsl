@@ -4,6 +4,7 @@
 // @param hv_scale float 1.0 range=0.125:8 scale=log "half-vector cell width in units of alpha_l"
 // @param aniso_glints bool true "stretch the texture grid by the meso-roughness anisotropy (glints follow brushing)"
 // @param coverage choice count choices=weight|count "partly covered cells: weight their counts (talk) or count only the covered microdetails (exact variance)"
+// @param level_blend choice linear choices=linear|split "two levels: blend their estimates (talk; smears transitions) or split the footprint's microdetails between them (exact variance)"
 // @param level_bias float 0.0 range=-4:4 "shift of the level of detail: negative is finer and sparkier, positive smoother"
 //
 // The method of the talk (talk-transcript.txt), every part switchable:
@@ -26,6 +27,7 @@ uniform bool p_hv_jitter;
 uniform float p_hv_scale;
 uniform bool p_aniso_glints;
 uniform int p_coverage;   // 0 weight, 1 count
+uniform int p_level_blend; // 0 linear, 1 split
 uniform float p_level_bias;
 
 #define ZK16_MAX_CELLS_PER_LEVEL 96
@@ -69,7 +71,9 @@ struct LevelSum {
     float cells;  // cells visited with non-zero coverage
 };
 
-LevelSum zk16_level(Footprint f, int L, Biscale b, vec2 q, vec2 hv_cell) {
+// share: the fraction of the footprint's microdetails this level counts
+// (1 except in the split blend).
+LevelSum zk16_level(Footprint f, int L, Biscale b, vec2 q, vec2 hv_cell, float share) {
     LevelSum s = LevelSum(0.0, 0.0, 0.0);
     float cs = exp2(float(L));
     uvec2 origin;
@@ -92,7 +96,7 @@ LevelSum zk16_level(Footprint f, int L, Biscale b, vec2 q, vec2 hv_cell) {
     // exact coverage when the footprint is axis-aligned
     float r = 0.5 * (abs(e1.x) + abs(e1.y));
     float inv_cell_area = 1.0 / (4.0 * r * r);
-    float cell_n = uDensity * cs * cs;   // stretch preserves area: cs^2 of uv
+    float cell_n = uDensity * cs * cs * share;   // stretch preserves area: cs^2 of uv
     int x0 = int(floor(cc.x - hx));
     int x1 = int(floor(cc.x + hx));
     int visited = 0;
@@ -158,19 +162,31 @@ GlintResult glint_ndf(GlintInput g) {
     vec2 q = g.wm.xy / (1.0 + g.wm.z);
     vec2 hv_cell = 0.5 * b.alpha_l * p_hv_scale;
 
-    float x0 = b.p, x1 = b.p, cells = 0.0;
-    if (t < 0.9999) {
-        LevelSum s = zk16_level(f, int(L0), b, q, hv_cell);
-        x0 = s.n > 0.0 ? s.k / s.n : b.p;
-        cells += s.cells;
+    // Linear (talk): D~ = mix(X0, X1, t) of the two levels' estimates; the
+    // mix of two partly independent estimates has less variance than either
+    // (ACCURACY.md: about 0.71 of the contrast mid-transition if independent).
+    // Split: the fine level counts a share 1 - t of the footprint's
+    // microdetails and the coarse level the share t; counts of disjoint
+    // populations add, so the total is Binomial(N, P_g) with the exact
+    // variance at every t, and with fixed random numbers each count moves
+    // monotonically with t (no popping as the level changes).
+    bool split = p_level_blend == 1;
+    LevelSum s0 = LevelSum(0.0, 0.0, 0.0);
+    LevelSum s1 = LevelSum(0.0, 0.0, 0.0);
+    if (t < 0.9999) s0 = zk16_level(f, int(L0), b, q, hv_cell, split ? 1.0 - t : 1.0);
+    if (t > 0.0001) s1 = zk16_level(f, int(L0) + 1, b, q, hv_cell, split ? t : 1.0);
+    float frac;
+    if (split) {
+        float n = s0.n + s1.n;
+        frac = n > 0.0 ? (s0.k + s1.k) / n : b.p;
+    } else {
+        float x0 = s0.n > 0.0 ? s0.k / s0.n : b.p;
+        float x1 = s1.n > 0.0 ? s1.k / s1.n : b.p;
+        frac = t < 0.9999 ? (t > 0.0001 ? mix(x0, x1, t) : x0) : x1;
     }
-    if (t > 0.0001) {
-        LevelSum s = zk16_level(f, int(L0) + 1, b, q, hv_cell);
-        x1 = s.n > 0.0 ? s.k / s.n : b.p;
-        cells += s.cells;
-    }
+    float cells = s0.cells + s1.cells;
     GlintResult r;
-    r.D = mix(x0, x1, t) * b.peak;   // (K / N) D_l(0)
+    r.D = frac * b.peak;   // (K / N) D_l(0)
     r.level = lod;
     r.cells = cells;
     r.expected = uDensity * f.area * b.p;
