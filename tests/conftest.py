@@ -35,3 +35,38 @@ def pytest_collection_modifyitems(items):
     for item in items:
         if "ctx" in getattr(item, "fixturenames", ()) or "gl_session" in getattr(item, "fixturenames", ()):
             item.add_marker(pytest.mark.gl)
+
+
+@pytest.fixture(scope="session")
+def session(gl_session):
+    """A glintview Session (library, catalog, renderer) on the shared context."""
+    from glintview.session import Session
+
+    with gl_session:
+        s = Session(ctx=gl_session)
+        yield s
+        s.close()
+
+
+def render_fullscreen(ctx, library, fragment: str, uniforms: dict, size=(256, 256)):
+    """Draw ``fragment`` (a program of shaders/) over a float target; return its (H, W, 4) pixels."""
+    import numpy as np
+
+    from glintview.renderer import set_uniforms
+
+    handle = library.program("fullscreen.vert", fragment)
+    set_uniforms(handle.program, uniforms)
+    tex = ctx.texture(size, 4, dtype="f4")
+    fbo = ctx.framebuffer([tex])
+    vao = ctx.vertex_array(handle.program, [])
+    try:
+        fbo.use()
+        ctx.viewport = (0, 0, *size)
+        vao.render(vertices=3)
+        data = np.frombuffer(fbo.read(components=4, dtype="f4"), dtype="f4").reshape(size[1], size[0], 4).copy()
+    finally:
+        vao.release()
+        ctx.detect_framebuffer(0).use()  # never leave a released framebuffer bound
+        fbo.release()
+        tex.release()
+    return data

@@ -58,8 +58,14 @@ def validate(name: str, args: dict, where: str) -> None:
                 f"expected one of {', '.join(params) or '(none)'}"
             )
         default = params[key].default
-        if default is not inspect.Parameter.empty and isinstance(default, (int, float)) and not isinstance(default, bool):
-            if not isinstance(value, (int, float)) or isinstance(value, bool):
+        if isinstance(default, bool):
+            if not isinstance(value, bool):
+                raise BadInput(f"{where}: geometry.args.{key}: expected true or false, got {value!r}")
+        elif isinstance(default, int):
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise BadInput(f"{where}: geometry.args.{key}: expected a positive integer, got {value!r}")
+        elif isinstance(default, float):
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise BadInput(f"{where}: geometry.args.{key}: expected a number, got {value!r}")
 
 
@@ -69,6 +75,12 @@ def _build(name: str, frozen_args: tuple) -> Mesh:
 
 
 def build(name: str, args: dict | None = None) -> Mesh:
-    """The mesh of generator ``name`` with ``args``, built once per process."""
+    """The mesh of generator ``name`` with ``args``, built once per process.
+
+    Defaults are filled in before the cache lookup, so ``{}`` and the
+    defaults spelled out share one mesh.
+    """
     _load_builtin()
-    return _build(name, tuple(sorted((args or {}).items())))
+    bound = inspect.signature(_GENERATORS[name]).bind(**(args or {}))
+    bound.apply_defaults()
+    return _build(name, tuple(sorted(bound.arguments.items())))

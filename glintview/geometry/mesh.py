@@ -40,13 +40,20 @@ def from_arrays(positions, normals, tangents, uvs, indices) -> Mesh:
     t = np.asarray(tangents, dtype=np.float64)
     t = t - n * np.sum(n * t, axis=1, keepdims=True)
     t /= np.maximum(np.linalg.norm(t, axis=1, keepdims=True), 1e-20)
-    return Mesh(
+    return _frozen(Mesh(
         positions=np.ascontiguousarray(positions, dtype="f4"),
         normals=np.ascontiguousarray(n, dtype="f4"),
         tangents=np.ascontiguousarray(t, dtype="f4"),
         uvs=np.ascontiguousarray(uvs, dtype="f4"),
         indices=np.ascontiguousarray(indices, dtype="u4").reshape(-1, 3),
-    )
+    ))
+
+
+def _frozen(mesh: Mesh) -> Mesh:
+    """Meshes are cached and shared: make their arrays read-only."""
+    for a in (mesh.positions, mesh.normals, mesh.tangents, mesh.uvs, mesh.indices):
+        a.flags.writeable = False
+    return mesh
 
 
 def grid(nu: int, nv: int, surface, uv_scale=(1.0, 1.0)) -> Mesh:
@@ -70,11 +77,14 @@ def grid(nu: int, nv: int, surface, uv_scale=(1.0, 1.0)) -> Mesh:
 
 def merge(meshes) -> Mesh:
     """Concatenate meshes into one draw call."""
+    meshes = list(meshes)
+    if not meshes:
+        raise ValueError("merge() needs at least one mesh")
     offsets = np.cumsum([0] + [m.positions.shape[0] for m in meshes])[:-1]
-    return Mesh(
+    return _frozen(Mesh(
         positions=np.concatenate([m.positions for m in meshes]),
         normals=np.concatenate([m.normals for m in meshes]),
         tangents=np.concatenate([m.tangents for m in meshes]),
         uvs=np.concatenate([m.uvs for m in meshes]),
         indices=np.concatenate([m.indices + o for m, o in zip(meshes, offsets)]).astype("u4"),
-    )
+    ))
