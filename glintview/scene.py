@@ -53,8 +53,12 @@ class Scene:
     values: Values
     size: tuple[int, int]
     is_probe: bool = False
+    registry: Registry | None = field(default=None, compare=False, repr=False)
 
     def with_values(self, changes: Mapping[str, object]) -> "Scene":
+        """A copy with parameters changed; values are validated and normalised by their declaration."""
+        if self.registry is not None:
+            changes = {k: self.registry.get(k, self.label).parse(v, self.label) for k, v in changes.items()}
         values = self.values.replace(changes)
         check_constraints(values, self.label)
         s = replace(self, values=values)
@@ -131,7 +135,7 @@ def parse(data: dict, registry: Registry, where: str, path: Path | None = None) 
     cameras, default_camera = _cameras(_table(data, "camera", where), where)
     scene = Scene(
         path=path, name=name, description=description, generator=generator, args=args, cameras=cameras,
-        default_camera=default_camera, values=merged, size=size, is_probe=is_probe,
+        default_camera=default_camera, values=merged, size=size, is_probe=is_probe, registry=registry,
     )
     if is_probe:
         scene = _with_probe(scene)

@@ -1,0 +1,129 @@
+"""zk16 on the probe scene against the exact model (ACCURACY.md), through the real renderer.
+
+Density randomisation is off (the exact figures assume a fixed density).
+Each point renders enough independent 128x128 images (glintview.probe
+.repeats_for) for a standard error of the mean of about 0.4%; the SE itself
+is measured by batch means over 16x16 blocks (glintview.ruler). The bias
+must be within 4 SE (a correct method fails a point with probability about
+6e-5) and below 2%: the 2% bound of the issue has about 5 SE of room.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from glintview import ruler
+from glintview.probe import measure_point, ndf_ratio
+
+CONFIGS = [
+    # footprint area, half vector, alpha_l / alpha_g; tilt 0 and 60; uv offset 0 and 1e5
+    {},
+    {"probe.extent": 0.35},  # mid-transition between two levels
+    {"probe.extent": 2.5, "material.micro_roughness": 0.15},
+    {"probe.extent": 0.6, "light.elevation": 50.0, "light.azimuth": 30.0},
+    {"probe.tilt": 60.0, "light.elevation": 40.0, "light.azimuth": -90.0},
+    {"probe.tilt": 60.0, "light.elevation": 40.0, "light.azimuth": -90.0, "probe.uv_offset": 1e5},
+    {"probe.uv_offset": 1e5, "probe.extent": 0.7},
+    {"material.micro_roughness": 0.01, "material.density": 3e7},
+    {"material.roughness": [0.4, 0.15], "material.micro_roughness": [0.1, 0.03]},
+]
+
+
+@pytest.fixture(scope="module")
+def probe(session):
+    return session.load_scene("probe", overrides={"material.density_randomization": 0.0})
+
+
+def _changes(c):
+    return {k: tuple(v) if isinstance(v, list) else v for k, v in c.items()}
+
+
+@pytest.mark.parametrize("changes", CONFIGS, ids=lambda c: ",".join(f"{k.split('.')[-1]}={v}" for k, v in c.items()) or "base")
+def test_unbiased_on_the_probe(session, probe, changes, record_property):
+    pt = measure_point(session, probe, _changes(changes), size=128)
+    f = pt.figures
+    record_property("contrast_ratio", f.contrast)
+    record_property("bias", f.bias)
+    print(f"N P_g = {pt.model.expected:.3g}: bias {f.bias:+.4f} +- {f.bias_se:.4f}, contrast {f.contrast:.3f}")
+    assert f.finite
+    assert abs(f.bias) < 4 * f.bias_se, f"bias {f.bias:+.4f} beyond 4 standard errors ({f.bias_se:.4f})"
+    assert abs(f.bias) < 0.02
+    # the contrast is reported, not judged here (the study charts it); it must be sane
+    assert 0.5 < f.contrast < 1.5
+
+
+def test_converges_to_the_smooth_brdf(session, probe):
+    # N P_g > 1e4 per pixel: far away the material is its smooth BRDF
+    pt = measure_point(session, probe, {"material.density": 1e10}, size=128, repeats=1)
+    assert pt.model.expected > 1e4
+    assert abs(pt.figures.bias) < 0.01
+    assert pt.figures.contrast < 1.5  # and the residual sparkle is the exact model's, not more
+
+
+def test_no_nan_or_inf_in_any_view(session, probe):
+    rng = np.random.default_rng(2016)
+    extremes = [
+        {"material.micro_roughness": 0.001, "material.roughness": 0.02},
+        {"probe.tilt": 89.0, "light.elevation": 2.0, "light.azimuth": -90.0},
+        {"probe.tilt": 89.9},
+        {"material.density": 1.0},
+        {"material.density": 1e14},
+        {"material.density": 1e15, "probe.extent": 1e4},
+        {"probe.uv_offset": 1e5, "probe.extent": 1e-3},
+        {"material.max_anisotropy": 1.0, "probe.tilt": 80.0},
+        {"light.elevation": -30.0},
+        {"material.density_randomization": 3.0},
+    ]
+    for _ in range(10):
+        ag = float(rng.uniform(0.02, 1.0))
+        extremes.append({
+            "material.roughness": ag, "material.micro_roughness": ag * float(rng.uniform(0.01, 0.95)),
+            "material.density": float(10 ** rng.uniform(0, 14)), "probe.tilt": float(rng.uniform(0, 89.9)),
+            "probe.extent": float(10 ** rng.uniform(-3, 3)), "light.elevation": float(rng.uniform(-10, 90)),
+            "light.azimuth": float(rng.uniform(-180, 180)), "probe.uv_offset": float(10 ** rng.uniform(0, 5)),
+            "material.density_randomization": float(rng.uniform(0, 2)),
+        })
+    for changes in extremes:
+        for method in ("zk16", "naive"):
+            scene = probe.with_values({**changes, "material.method": method})
+            for view in ("beauty", "ndf-ratio", "level", "cells", "expected", "anisotropy"):
+                session.renderer.render(scene.with_values({"render.view": view}), None, (32, 32))
+                img = session.renderer.read_hdr()
+                assert np.all(np.isfinite(img)), f"{method} {view} non-finite with {changes}"
+
+
+def _autocorrelation(x, axis, lag):
+    x = x - x.mean()
+    a = np.take(x, np.arange(0, x.shape[axis] - lag), axis=axis)
+    b = np.take(x, np.arange(lag, x.shape[axis]), axis=axis)
+    return float((a * b).mean() / x.var())
+
+
+def test_anisotropic_glints_stretch_along_the_rougher_axis(session, probe):
+    # alpha_mu = (0.40, 0.10): the grid stretches 2x along u and 0.5x along v,
+    # so cells are 4x longer along u than along v. Images are (rows = v,
+    # columns = u); the extent is off the octaves so cells straddle pixels.
+    # Measured: lag-1 autocorrelation 0.30 along u, 0.07 along v; 0.32/0.31
+    # isotropic (65,536 pixels: sampling error of each about 0.01).
+    scene = probe.with_values({"material.roughness": (0.42, 0.105), "material.micro_roughness": (0.12, 0.03),
+                               "probe.extent": 0.6, "light.elevation": 80.0})
+    x = ndf_ratio(session, scene, 128)
+    along_u = _autocorrelation(x, axis=1, lag=1)
+    along_v = _autocorrelation(x, axis=0, lag=1)
+    assert along_u > along_v + 0.15, (along_u, along_v)
+    iso = ndf_ratio(session, probe.with_values({"probe.extent": 0.6, "light.elevation": 80.0}), 128)
+    assert abs(_autocorrelation(iso, 1, 1) - _autocorrelation(iso, 0, 1)) < 0.1
+    off = ndf_ratio(session, scene.with_values({"material.zk16.aniso_glints": False}), 128)
+    assert abs(_autocorrelation(off, 1, 1) - _autocorrelation(off, 0, 1)) < 0.1
+
+
+def test_ruler_of_exact_draws_is_sound():
+    # the ruler itself: iid exact binomial draws give no bias, contrast 1, zero error 0
+    rng = np.random.default_rng(1)
+    m = ruler.Model(area=1.0, anisotropy=1.0, N=300.0, P_g=0.01, half_vector=(0, 0, 1))
+    images = [rng.binomial(300, 0.01, size=(128, 128)) / (300 * 0.01) for _ in range(4)]
+    f = ruler.measure(images, m)
+    assert abs(f.bias) < 4 * f.bias_se
+    assert abs(f.contrast - 1) < 5 * math.sqrt(1 / (2 * f.pixels)) * 3  # SE of a std ratio, with kurtosis slack
+    assert abs(f.zero_fraction_error) < 5 * math.sqrt(m.p_zero * (1 - m.p_zero) / f.pixels)
