@@ -7,6 +7,7 @@ Exit status: 0 done, 1 the work failed, 2 bad input. Errors print as
 from __future__ import annotations
 
 import argparse
+import os
 import importlib
 import pkgutil
 import sys
@@ -55,6 +56,9 @@ def main(argv: list[str] | None = None) -> int:
             raise
         print(f"glintview: error: {e}", file=sys.stderr)
         return 1
+    except BrokenPipeError:  # output piped into head and the like: not an error
+        sys.stdout = open(os.devnull, "w")
+        return 0
     except KeyboardInterrupt:
         print("glintview: interrupted", file=sys.stderr)
         return 130

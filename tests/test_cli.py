@@ -77,3 +77,17 @@ def test_check_fails_with_file_and_line_on_a_broken_copy(tmp_path):
     assert r.returncode == 1
     assert f"shaders/lib/binomial.glsl:{target + 1}:" in r.stdout, r.stdout
     assert "Traceback" not in r.stdout + r.stderr
+
+
+def test_instruction_counts_find_the_per_cell_loop():
+    import pytest
+
+    from glintview import instructions
+
+    if not instructions.available():
+        pytest.skip("glslang-tools / spirv-tools not installed")
+    r = glintview("instructions", "--method", "zk16", "--method", "smooth")
+    assert r.returncode == 0, r.stderr
+    rows = {line.split()[0]: line.split()[1:] for line in r.stdout.splitlines()[1:3]}
+    zk16_total, zk16_cell = int(rows["zk16"][0]), int(rows["zk16"][1])
+    assert 0 < zk16_cell < zk16_total and int(rows["smooth"][1]) == 0
