@@ -21,14 +21,17 @@ def gl_session():
 
 @pytest.fixture
 def ctx(gl_session):
-    """The session context, made current, GL error checked before and after."""
-    with gl_session:
-        assert gl_session.error == "GL_NO_ERROR", "a previous test left a GL error"
-        yield gl_session
-        assert gl_session.error == "GL_NO_ERROR"
-        # reset state a test may have changed
-        gl_session.disable(gl_session.DEPTH_TEST | gl_session.BLEND | gl_session.CULL_FACE)
-        gl_session.gc_mode = None
+    """The session context, GL error checked before and after, state reset after.
+
+    The standalone context stays current for the whole process (no ``with
+    ctx:``: leaving a nested ``with`` makes no context current at all, and
+    every later GL call fails); window tests run in processes of their own.
+    """
+    assert gl_session.error == "GL_NO_ERROR", "a previous test left a GL error"
+    yield gl_session
+    assert gl_session.error == "GL_NO_ERROR"
+    gl_session.disable(gl_session.DEPTH_TEST | gl_session.BLEND | gl_session.CULL_FACE)
+    gl_session.gc_mode = None
 
 
 def pytest_collection_modifyitems(items):
@@ -42,10 +45,9 @@ def session(gl_session):
     """A glintview Session (library, catalog, renderer) on the shared context."""
     from glintview.session import Session
 
-    with gl_session:
-        s = Session(ctx=gl_session)
-        yield s
-        s.close()
+    s = Session(ctx=gl_session)
+    yield s
+    s.close()
 
 
 def render_fullscreen(ctx, library, fragment: str, uniforms: dict, size=(256, 256)):
@@ -70,3 +72,15 @@ def render_fullscreen(ctx, library, fragment: str, uniforms: dict, size=(256, 25
         fbo.release()
         tex.release()
     return data
+
+
+@pytest.fixture(autouse=True)
+def _gl_error_check(request):
+    """Tests that render through the shared ``session`` get the same GL error check as ``ctx`` users."""
+    if "session" not in request.fixturenames or "ctx" in request.fixturenames:
+        yield
+        return
+    gl = request.getfixturevalue("gl_session")
+    assert gl.error == "GL_NO_ERROR", "a previous test left a GL error"
+    yield
+    assert gl.error == "GL_NO_ERROR"

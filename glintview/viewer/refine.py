@@ -29,20 +29,23 @@ class Refiner:
         self._last_activity = -math.inf
 
     def decide(self, now: float, dirty: bool, interacting: bool, full_pixels: int) -> float | None:
-        """The internal scale to render this frame at, or None for no render."""
+        """The internal scale to render this frame at, or None for no render.
+
+        ``interacting``: the user is dragging or scrolling this frame; input
+        counts as busy for ``idle_s`` after the last such frame.
+        """
         if interacting:
             self._last_activity = now
-        if dirty or (self.continuous and not self.coarse):
-            if self.software and interacting:
+        busy = now - self._last_activity < self.idle_s
+        if dirty or self.continuous:
+            if self.software and busy:
                 s = self.drag_scale(full_pixels)
                 if s < self.full_scale:
                     self.coarse = True
                     return s
-            if self.coarse and now - self._last_activity < self.idle_s and not dirty:
-                return None
             self.coarse = False
             return self.full_scale
-        if self.coarse and now - self._last_activity >= self.idle_s:
+        if self.coarse and not busy:
             self.coarse = False
             return self.full_scale
         return None

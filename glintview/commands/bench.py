@@ -1,0 +1,131 @@
+"""Time every pass of the renderer over the paper's scenes, cameras and methods (Zirr & Kaplanyan's table).
+
+For each scene, camera and method: an untimed frame of the cells view (it
+also compiles and uploads), warm-up frames, then N measured frames; per pass
+(depth, shade, tonemap) the minimum, median and maximum in ms, with the timer
+that produced them (GPU timer queries on a GPU, wall time bracketed by
+ctx.finish() on a software rasterizer). The markdown table mirrors the
+paper's; CSV and JSON carry every figure. Ctrl-C prints what was measured.
+"""
+
+from __future__ import annotations
+
+import shlex
+import sys
+from pathlib import Path
+
+from glintview import bench, context, paths, timing
+from glintview.errors import BadInput
+from glintview.output import atomic_write_bytes
+from glintview.registry import catalog as make_catalog
+from glintview.scene import parse_size
+from glintview.session import Session
+
+NAME = "bench"
+HELP = "time each pass over the paper's scenes, cameras and methods; print the table"
+
+# Frames when --frames / --warmup are not given: a software rasterizer takes
+# seconds per full-HD frame, a GPU milliseconds.
+FRAMES = {"software": (3, 1), "gpu": (100, 10)}
+SUFFIX_FORMATS = {".md": "md", ".markdown": "md", ".csv": "csv", ".json": "json"}
+
+
+def configure(p):
+    p.add_argument("scenes", nargs="*", metavar="SCENE",
+                   help=f"scene files or names in scenes/ (default: {' '.join(bench.DEFAULT_SCENES)})")
+    p.add_argument("--size", default="x".join(map(str, bench.DEFAULT_SIZE)),
+                   help="WIDTHxHEIGHT (default 1920x1080, the paper's)")
+    p.add_argument("--frames", type=int, help="measured frames per row (default: 3 on a software rasterizer, 100 on a GPU)")
+    p.add_argument("--warmup", type=int, help="warm-up frames per row, not measured (default: 1 software, 10 GPU)")
+    p.add_argument("--method", action="extend", nargs="+", metavar="NAME",
+                   help=f"glint methods (default: {' '.join(bench.DEFAULT_METHODS)})")
+    p.add_argument("--camera", action="extend", nargs="+", metavar="NAME",
+                   help="camera presets (default: isotropic and grazing, where a scene has them)")
+    p.add_argument("--format", choices=bench.FORMATS, help="md (default), csv or json; -o FILE.csv/.json implies it")
+    p.add_argument("-o", "--output", help="write to FILE (atomically) instead of standard output")
+    p.add_argument("--max-anisotropy", type=float, default=bench.DEFAULT_MAX_ANISOTROPY,
+                   help="material.max_anisotropy for every scene (default 16, the talk's)")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a parameter in every scene, e.g. material.density=1e8 (repeatable)")
+    p.add_argument("--timer", choices=("auto", "wall", "gpu"), default="auto",
+                   help="auto (default): GPU timer queries on a GPU, wall clock on a software rasterizer")
+
+
+def open_session() -> Session:
+    """The session the command measures in (tests put one on their shared context here)."""
+    return Session()
+
+
+def _output_format(args) -> tuple[Path | None, str]:
+    out = Path(args.output) if args.output else None
+    fmt = args.format
+    if out is not None:
+        if not out.parent.exists():
+            raise BadInput(f"{out}: the folder {out.parent} does not exist")
+        if out.is_dir():
+            raise BadInput(f"{out}: is a folder; expected a file name")
+        fmt = fmt or SUFFIX_FORMATS.get(out.suffix.lower())
+    return out, fmt or "md"
+
+
+def _command_line(args, scenes, methods, size, frames, warmup) -> str:
+    words = ["glintview", "bench", *scenes, "--size", f"{size[0]}x{size[1]}", "--frames", str(frames),
+             "--warmup", str(warmup), "--method", *methods]
+    if args.camera:
+        words += ["--camera", *args.camera]
+    if args.max_anisotropy != bench.DEFAULT_MAX_ANISOTROPY:
+        words += ["--max-anisotropy", f"{args.max_anisotropy:g}"]
+    for s in args.set:
+        words += ["--set", s]
+    if args.timer != "auto":
+        words += ["--timer", args.timer]
+    return " ".join(shlex.quote(w) for w in words)
+
+
+def run(args) -> int:
+    size = parse_size(args.size)
+    if args.frames is not None and args.frames < 1:
+        raise BadInput(f"--frames {args.frames}: expected at least 1")
+    if args.warmup is not None and args.warmup < 0:
+        raise BadInput(f"--warmup {args.warmup}: expected 0 or more")
+    out, fmt = _output_format(args)
+    scenes = args.scenes or list(bench.DEFAULT_SCENES)
+    methods = args.method or list(bench.DEFAULT_METHODS)
+
+    # Everything the user named is checked before a context exists.
+    catalog = make_catalog(paths.shaders_root())
+    overrides = {}
+    for text in args.set:
+        key, value = catalog.registry.parse_assignment(text)
+        overrides[key] = value
+    if "material.max_anisotropy" not in overrides:
+        overrides["material.max_anisotropy"] = catalog.registry["material.max_anisotropy"].parse(
+            args.max_anisotropy, "--max-anisotropy")
+    jobs = bench.plan(catalog, scenes, methods, args.camera, overrides)
+
+    with open_session() as s:
+        kind = "software" if context.info(s.ctx).is_software else "gpu"
+        frames = args.frames if args.frames is not None else FRAMES[kind][0]
+        warmup = args.warmup if args.warmup is not None else FRAMES[kind][1]
+        timer = timing.timer_for(s.ctx, None if args.timer == "auto" else args.timer)
+        try:
+            report = bench.run(
+                s, jobs, size, frames, warmup, timer=timer, progress=bench.Progress(),
+                command=_command_line(args, scenes, methods, size, frames, warmup),
+                max_anisotropy=overrides["material.max_anisotropy"],
+            )
+        finally:
+            if hasattr(timer, "release"):
+                timer.release()
+
+    text = bench.format_report(report, fmt)
+    if out is not None:
+        atomic_write_bytes(out, text.encode("utf-8"))
+        print(f"wrote {out} ({len(report.rows)} rows, {fmt})", file=sys.stderr)
+    else:
+        sys.stdout.write(text)
+        sys.stdout.flush()
+    if not report.complete:
+        print(f"glintview: interrupted: {len(report.rows)} of {report.planned} rows measured", file=sys.stderr)
+        return 130
+    return 0

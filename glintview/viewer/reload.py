@@ -1,0 +1,157 @@
+"""Hot reload in the running viewer: poll the shader library, report problems, time save-to-image.
+
+Every frame the viewer calls :meth:`Reloader.poll` (``ShaderLibrary.poll``
+stats each program's files at most every ``interval`` seconds). A broken
+edit leaves the last good program serving and its error in
+``handle.error``; a program that has never built (a method picked while its
+file is broken) is not cached by the library, so :meth:`Reloader.ensure`
+remembers the failure and retries only when one of the files it named
+changes, instead of recompiling every frame. Nothing here raises for a
+shader problem: problems are collected for the panel, with file:line.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import time
+from collections import deque
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from glintview.errors import BadInput
+from glintview.glsl.errors import ShaderError
+
+_LOCATION = re.compile(r"([\w./-]+\.(?:glsl|frag|vert)):(\d+)")
+
+
+def locations(message: str) -> list[tuple[str, int]]:
+    """The file:line pairs a message names, in order, each once."""
+    seen: dict[tuple[str, int], None] = {}
+    for m in _LOCATION.finditer(message):
+        seen[(m.group(1), int(m.group(2)))] = None
+    return list(seen)
+
+
+@dataclass(frozen=True)
+class Problem:
+    program: str
+    message: str
+
+    @property
+    def locations(self) -> list[tuple[str, int]]:
+        return locations(self.message)
+
+    @property
+    def first_location(self) -> str:
+        locs = self.locations
+        return f"{locs[0][0]}:{locs[0][1]}" if locs else ""
+
+
+@dataclass
+class ReloadEvent:
+    when: float  # time.time() when the rebuild finished
+    program: str
+    ok: bool
+    compile_s: float  # the poll that rebuilt it, compile and link included
+    saved: float | None  # mtime of the newest file of the program (the save), time.time() clock
+    latency_s: float | None = None  # save to the first image presented with the new program
+    error: str | None = None
+
+
+def label(handle) -> str:
+    """``shade.frag + glints/zk16.glsl`` for a handle; the pair of files otherwise."""
+    method = handle.defines.get("GLINT_METHOD")
+    name = f"{handle.vertex} + {handle.fragment}"
+    return f"{name} ({method.strip(chr(34))})" if isinstance(method, str) else name
+
+
+def _stamp(path: Path):
+    try:
+        st = os.stat(path)
+    except OSError:
+        return None
+    return (st.st_mtime_ns, st.st_size, st.st_ino)
+
+
+def _newest_mtime(files) -> float | None:
+    times = [s[0] for s in (_stamp(p) for p in files) if s is not None]
+    return max(times) / 1e9 if times else None
+
+
+@dataclass
+class _Failed:
+    error: str
+    stamps: dict = field(default_factory=dict)
+
+
+class Reloader:
+    def __init__(self, library, interval: float = 0.05):
+        self.library = library
+        self.interval = interval
+        self.events: deque[ReloadEvent] = deque(maxlen=50)
+        self._failed: dict[str, _Failed] = {}
+        self._awaiting: list[ReloadEvent] = []
+        self.generation = 0  # bumps when any program was rebuilt successfully
+
+    # ------------------------------------------------------------ per frame
+    def poll(self) -> bool:
+        """Rebuild changed programs; True when the image must be rendered again."""
+        t0 = time.perf_counter()
+        rebuilt = self.library.poll(min_interval=self.interval)
+        changed = False
+        if rebuilt:
+            dt = time.perf_counter() - t0
+            now = time.time()
+            for h in rebuilt:
+                ev = ReloadEvent(now, label(h), h.error is None, dt, _newest_mtime(h.files), error=h.error)
+                self.events.append(ev)
+                if ev.ok:
+                    self._awaiting.append(ev)
+                    changed = True
+            if changed:
+                self.generation += 1
+        for key, failed in list(self._failed.items()):
+            if any(_stamp(p) != s for p, s in failed.stamps.items()):
+                del self._failed[key]  # a file it named changed: the next ensure() tries again
+                changed = True
+        return changed
+
+    def presented(self) -> None:
+        """A frame rendered after the pending rebuilds is on screen: their latency is known."""
+        now = time.time()
+        for ev in self._awaiting:
+            if ev.saved is not None:
+                ev.latency_s = now - ev.saved
+        self._awaiting.clear()
+
+    def ensure(self, key: str, build):
+        """``build()`` (a library.program call) unless it failed before and nothing changed since.
+
+        Returns the handle, or None after recording the problem.
+        """
+        if key in self._failed:
+            return None
+        try:
+            return build()
+        except (ShaderError, BadInput) as e:
+            files = getattr(e, "files", frozenset()) or frozenset(self.library.root.rglob("*"))
+            self._failed[key] = _Failed(str(e), {p: _stamp(p) for p in files})
+            self.events.append(ReloadEvent(time.time(), key, False, 0.0, None, error=str(e)))
+            return None
+
+    # ------------------------------------------------------------ reading
+    def problems(self) -> list[Problem]:
+        out = [Problem(label(h), h.error) for h in self.library.handles if h.error]
+        out += [Problem(key, f.error) for key, f in self._failed.items()]
+        return out
+
+    def last_latency(self) -> ReloadEvent | None:
+        for ev in reversed(self.events):
+            if ev.ok and ev.latency_s is not None:
+                return ev
+        return None
+
+    @property
+    def awaiting_image(self) -> bool:
+        return bool(self._awaiting)

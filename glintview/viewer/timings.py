@@ -1,0 +1,117 @@
+"""Live timings: per-pass line charts (implot) over the last few hundred renders, frame rate, CPU.
+
+The samples are the renderer's own timer's (``glintview.timing``: wall
+clock bracketed by ``ctx.finish()`` on a software rasterizer, GPU queries
+otherwise), labelled with the timer's ``kind`` as the harness labels them.
+:class:`FrameClock` measures the viewer's loop: frames per second and the
+CPU time of Python and the UI outside GL work.
+"""
+
+from __future__ import annotations
+
+import itertools
+import statistics
+import time
+from collections import deque
+
+import numpy as np
+
+HISTORY = 300  # renders shown in the chart
+PASS_COLOURS = {"depth": (0.35, 0.7, 1.0), "shade": (1.0, 0.55, 0.15), "tonemap": (0.55, 0.9, 0.45)}
+
+
+def recent(samples, n: int = HISTORY) -> np.ndarray:
+    """The last ``n`` entries of a deque as float64."""
+    start = max(0, len(samples) - n)
+    return np.fromiter(itertools.islice(samples, start, None), dtype=np.float64)
+
+
+def median(samples, n: int = HISTORY) -> float | None:
+    xs = recent(samples, n)
+    return float(np.median(xs)) if len(xs) else None
+
+
+class FrameClock:
+    """Frame rate of the loop and per-frame CPU figures (ms), over a window of recent frames."""
+
+    def __init__(self, window: int = 120):
+        self.intervals: deque[float] = deque(maxlen=window)
+        self.cpu_ms: deque[float] = deque(maxlen=1000)  # Python + UI outside GL work, per frame
+        self.gl_submit_ms: deque[float] = deque(maxlen=1000)  # the imgui draw-list submission (PyOpenGL calls)
+        self._last: float | None = None
+        self.renders: deque[float] = deque(maxlen=window)  # times of scene renders
+
+    def tick(self, now: float | None = None) -> None:
+        now = time.perf_counter() if now is None else now
+        if self._last is not None:
+            self.intervals.append(now - self._last)
+        self._last = now
+
+    def rendered(self, now: float | None = None) -> None:
+        self.renders.append(time.perf_counter() if now is None else now)
+
+    @property
+    def fps(self) -> float:
+        if not self.intervals:
+            return 0.0
+        return len(self.intervals) / max(sum(self.intervals), 1e-9)
+
+    @property
+    def renders_per_s(self) -> float:
+        if len(self.renders) < 2:
+            return 0.0
+        span = time.perf_counter() - self.renders[0]
+        return (len(self.renders) - 1) / max(span, 1e-9) if span < 2.0 else 0.0
+
+    def summary(self) -> dict:
+        def stats(d):
+            xs = list(d)
+            if not xs:
+                return None
+            xs_sorted = sorted(xs)
+            return {"median": statistics.median(xs), "p90": xs_sorted[int(0.9 * (len(xs) - 1))], "n": len(xs)}
+
+        return {"fps": self.fps, "cpu_ms": stats(self.cpu_ms), "imgui_gl_submit_ms": stats(self.gl_submit_ms)}
+
+
+def draw(timers: dict, kind: str, renderer_name: str, clock: FrameClock, width: float) -> None:
+    """The chart (one line per pass and side) and a line of medians."""
+    from imgui_bundle import imgui, implot
+
+    imgui.text(f"{renderer_name}")
+    imgui.text_disabled(f"timer: {kind}")
+    cpu = median(clock.cpu_ms, 120)
+    imgui.text(f"UI {clock.fps:5.1f} fps   scene renders {clock.renders_per_s:4.1f}/s   "
+               f"CPU {cpu:.2f} ms/frame" if cpu is not None else f"UI {clock.fps:5.1f} fps")
+    if imgui.is_item_hovered():
+        imgui.set_tooltip("CPU: Python and UI work per frame outside GL (event handling, panel, script, reload poll)")
+    any_samples = any(len(s) for t in timers.values() for s in t.samples.values())
+    if not any_samples:
+        imgui.text_disabled("no renders timed yet")
+        return
+    if implot.begin_plot("##passes", imgui.ImVec2(width, 170.0), implot.Flags_.no_mouse_text):
+        implot.setup_axes("render", "ms", implot.AxisFlags_.auto_fit, implot.AxisFlags_.auto_fit)
+        implot.setup_legend(implot.Location_.north_west, 0)
+        for side, timer in timers.items():
+            for name in ("depth", "shade", "tonemap"):
+                samples = timer.samples.get(name)
+                if not samples:
+                    continue
+                ys = recent(samples)
+                xs = np.arange(len(ys), dtype=np.float64)
+                spec = implot.Spec()
+                r, g, b = PASS_COLOURS.get(name, (0.8, 0.8, 0.8))
+                fade = 1.0 if side == "A" else 0.55
+                spec.line_color = imgui.ImVec4(r * fade, g * fade, b * fade, 1.0)
+                spec.line_weight = 1.5
+                implot.plot_line(f"{name} {side}" if len(timers) > 1 else name, xs, ys, spec)
+        implot.end_plot()
+    parts = []
+    for side, timer in timers.items():
+        meds = [(n, median(timer.samples[n])) for n in ("depth", "shade", "tonemap") if timer.samples.get(n)]
+        if meds:
+            total = sum(m for _, m in meds)
+            parts.append((side, meds, total))
+    for side, meds, total in parts:
+        prefix = f"{side}: " if len(timers) > 1 else ""
+        imgui.text(prefix + "  ".join(f"{n} {m:.2f}" for n, m in meds) + f"  = {total:.2f} ms (median)")
