@@ -206,6 +206,9 @@ class Renderer:
 
     # ------------------------------------------------------------ cleanup
     def _release_targets(self):
+        if self.hdr_fbo is not None:
+            # moderngl re-binds the last framebuffer it used: never let that be a released one
+            self.ctx.detect_framebuffer(0).use()
         for obj in (self.hdr_fbo, self.ldr_fbo, self.hdr, self.ldr, self.depth):
             if obj is not None:
                 obj.release()
