@@ -191,12 +191,19 @@ def plan(
     methods: Sequence[str] = DEFAULT_METHODS,
     cameras: Sequence[str] | None = None,
     overrides: dict | None = None,
+    max_anisotropy: float | None = DEFAULT_MAX_ANISOTROPY,
 ) -> list[Job]:
     """Every job of a run, checked before any GL work; BadInput names an unknown scene, method or camera.
 
     ``cameras``: None means ``isotropic`` and ``grazing`` where a scene has
-    them (else all of its cameras).
+    them (else all of its cameras). ``overrides``: parameter values for every
+    scene; ``max_anisotropy`` (the talk's 16 unless None: each scene's own)
+    is applied unless ``overrides`` sets it.
     """
+    overrides = dict(overrides or {})
+    if max_anisotropy is not None and "material.max_anisotropy" not in overrides:
+        overrides["material.max_anisotropy"] = catalog.registry["material.max_anisotropy"].parse(
+            max_anisotropy, "--max-anisotropy")
     for m in methods:
         if m not in catalog.methods:
             raise BadInput(f"--method {m}: no such glint method; expected one of {', '.join(catalog.methods)}")
@@ -214,7 +221,7 @@ def plan(
             names = [c for c in DEFAULT_CAMERAS if c in base.cameras] or list(base.cameras)
         for cam in names:
             for m in methods:
-                changes = dict(overrides or {})
+                changes = dict(overrides)
                 changes.update({"material.method": m, "render.view": "beauty"})
                 jobs.append(Job(scene=base.with_values(changes), camera=cam, method=m))
     if not jobs:
@@ -241,7 +248,7 @@ def git_commit(repo: Path | None = None) -> tuple[str | None, bool | None]:
 
 
 def metadata(ctx, size, frames: int, warmup: int, timer_kind: str, command: str | None = None,
-             max_anisotropy: float | None = DEFAULT_MAX_ANISOTROPY) -> dict:
+             max_anisotropy: float | None = None) -> dict:
     gl = context.info(ctx)
     commit, dirty = git_commit()
     return {
@@ -393,14 +400,16 @@ def measure(session, job: Job, size: tuple[int, int], frames: int, warmup: int, 
 
 
 def run(session, jobs: Sequence[Job], size: tuple[int, int] = DEFAULT_SIZE, frames: int = DEFAULT_FRAMES,
-        warmup: int = DEFAULT_WARMUP, timer=None, progress: Progress | None = None, command: str | None = None,
-        max_anisotropy: float | None = DEFAULT_MAX_ANISOTROPY) -> Report:
+        warmup: int = DEFAULT_WARMUP, timer=None, progress: Progress | None = None,
+        command: str | None = None) -> Report:
     """Measure every job; Ctrl-C ends the run early with what was measured (``complete = False``)."""
     if frames < 1 or warmup < 0:
         raise BadInput("--frames must be at least 1 and --warmup at least 0")
     own_timer = timer is None
     timer = timer or timing.timer_for(session.ctx)
-    report = Report(meta=metadata(session.ctx, size, frames, warmup, timer.kind, command, max_anisotropy),
+    anisotropies = {j.scene.values["material.max_anisotropy"] for j in jobs}
+    report = Report(meta=metadata(session.ctx, size, frames, warmup, timer.kind, command,
+                                  anisotropies.pop() if len(anisotropies) == 1 else None),
                     planned=len(jobs))
     try:
         for i, job in enumerate(jobs):

@@ -98,10 +98,7 @@ def run(args) -> int:
     for text in args.set:
         key, value = catalog.registry.parse_assignment(text)
         overrides[key] = value
-    if "material.max_anisotropy" not in overrides:
-        overrides["material.max_anisotropy"] = catalog.registry["material.max_anisotropy"].parse(
-            args.max_anisotropy, "--max-anisotropy")
-    jobs = bench.plan(catalog, scenes, methods, args.camera, overrides)
+    jobs = bench.plan(catalog, scenes, methods, args.camera, overrides, args.max_anisotropy)
 
     with open_session() as s:
         kind = "software" if context.info(s.ctx).is_software else "gpu"
@@ -112,7 +109,6 @@ def run(args) -> int:
             report = bench.run(
                 s, jobs, size, frames, warmup, timer=timer, progress=bench.Progress(),
                 command=_command_line(args, scenes, methods, size, frames, warmup),
-                max_anisotropy=overrides["material.max_anisotropy"],
             )
         finally:
             if hasattr(timer, "release"):
