@@ -8,6 +8,7 @@ READY := $(VENV)/.ready
 run: $(READY) ; $(PY) -m glintview start
 test: $(READY) ; $(PY) -m pytest -q
 check: $(READY) ; $(PY) -m glintview check
+bench: $(READY) ; $(PY) -m glintview bench $(BENCH_ARGS)
 clean: ; rm -rf $(VENV) out build dist
 
 $(READY): pyproject.toml

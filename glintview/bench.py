@@ -72,8 +72,9 @@ DEFAULT_SCENES = ("fullscreen", "snow", "dress", "car", "sponza")
 DEFAULT_METHODS = ("zk16", "smooth")
 DEFAULT_CAMERAS = ("isotropic", "grazing")
 DEFAULT_SIZE = (1920, 1080)
-DEFAULT_FRAMES = 10
-DEFAULT_WARMUP = 2
+# (measured frames, warm-up frames) per row when not given: a software
+# rasterizer takes seconds per full-HD frame, a GPU milliseconds.
+DEFAULT_FRAMES = {"software": (3, 1), "gpu": (100, 10)}
 DEFAULT_MAX_ANISOTROPY = 16.0
 REFERENCE_METHOD = "smooth"  # the BRDF the glints converge to: the "zk16/smooth" column
 TABLE_PASS = "shade"  # the pass whose median is the table's "ms"
@@ -325,20 +326,6 @@ class Progress:
 # ---------------------------------------------------------------- measuring
 
 
-def _collect(timer, wait: bool) -> None:
-    if isinstance(timer, timing.GpuTimer):
-        timer.collect(wait=wait)
-    elif hasattr(timer, "collect"):
-        timer.collect()
-
-
-def _clear(timer) -> None:
-    """Drop the samples taken so far (not ``discard``: that also drops the GPU timer's next result)."""
-    _collect(timer, wait=True)
-    for s in timer.samples.values():
-        s.clear()
-
-
 def _check_gl(ctx, what: str) -> None:
     err = ctx.error
     if err != "GL_NO_ERROR":
@@ -346,12 +333,16 @@ def _check_gl(ctx, what: str) -> None:
 
 
 def cells_figures(renderer) -> tuple[float, float, float]:
-    """(mean cells over covered pixels, max cells, covered fraction) from the cells view in ``renderer.hdr``."""
+    """(mean cells over shaded pixels, max cells, shaded fraction) from the cells view in ``renderer.hdr``.
+
+    Shaded: drawn and lit (the cells view's G channel), the pixels where
+    the timed beauty frames evaluate the glint method.
+    """
     hdr = renderer.read_hdr()
-    covered = hdr[..., 3] > 0.0
+    covered = (hdr[..., 3] > 0.0) & (hdr[..., 1] > 0.0)
     cells = hdr[..., 0]
     mean = float(cells[covered].mean()) if covered.any() else 0.0
-    return mean, float(cells.max()) if cells.size else 0.0, float(covered.mean())
+    return mean, float(cells[covered].max()) if covered.any() else 0.0, float(covered.mean())
 
 
 def measure(session, job: Job, size: tuple[int, int], frames: int, warmup: int, timer,
@@ -369,24 +360,25 @@ def measure(session, job: Job, size: tuple[int, int], frames: int, warmup: int, 
             if progress:
                 progress.frame("warm-up", i + 1, warmup)
             r.render(job.scene, job.camera, size)
-            _collect(timer, wait=False)
-        _clear(timer)
+            timer.collect(wait=False)
+        timer.clear()
         for i in range(frames):
             if progress:
                 progress.frame("frame", i + 1, frames)
             r.render(job.scene, job.camera, size)
-            _collect(timer, wait=False)  # never waits: a GPU keeps running ahead
-        _collect(timer, wait=True)
+            timer.collect(wait=False)  # never waits: a GPU keeps running ahead
+        timer.collect(wait=True)
         # A GPU timer may leave a frame untimed (ring full, or the first result
         # after a compile dropped): top up to the requested count.
+        wanted = [p for p in PASSES if p in timer.samples] or [TABLE_PASS]
         extra = 0
-        while extra < frames + 8 and any(len(timer.samples.get(p, ())) < frames for p in PASSES):
+        while extra < frames + 8 and any(len(timer.samples.get(p, ())) < frames for p in wanted):
             r.render(job.scene, job.camera, size)
-            _collect(timer, wait=True)
+            timer.collect(wait=True)
             extra += 1
         order = list(PASSES) + sorted(p for p in timer.samples if p not in PASSES)
         passes = {p: PassStats(list(timer.samples[p])[-frames:]) for p in order if timer.samples.get(p)}
-        _clear(timer)
+        timer.clear()
     finally:
         r.timer = saved
     _check_gl(session.ctx, job.label)
@@ -399,10 +391,22 @@ def measure(session, job: Job, size: tuple[int, int], frames: int, warmup: int, 
     )
 
 
-def run(session, jobs: Sequence[Job], size: tuple[int, int] = DEFAULT_SIZE, frames: int = DEFAULT_FRAMES,
-        warmup: int = DEFAULT_WARMUP, timer=None, progress: Progress | None = None,
+def default_frames(ctx) -> tuple[int, int]:
+    """(frames, warm-up frames) for this renderer: few on a software rasterizer, many on a GPU."""
+    return DEFAULT_FRAMES["software" if context.info(ctx).is_software else "gpu"]
+
+
+def run(session, jobs: Sequence[Job], size: tuple[int, int] = DEFAULT_SIZE, frames: int | None = None,
+        warmup: int | None = None, timer=None, progress: Progress | None = None,
         command: str | None = None) -> Report:
-    """Measure every job; Ctrl-C ends the run early with what was measured (``complete = False``)."""
+    """Measure every job; Ctrl-C ends the run early with what was measured (``complete = False``).
+
+    ``frames``, ``warmup``: None for :func:`default_frames`; ``timer``: None
+    for :func:`glintview.timing.timer_for` (released at the end).
+    """
+    d_frames, d_warmup = default_frames(session.ctx)
+    frames = d_frames if frames is None else frames
+    warmup = d_warmup if warmup is None else warmup
     if frames < 1 or warmup < 0:
         raise BadInput("--frames must be at least 1 and --warmup at least 0")
     own_timer = timer is None

@@ -79,7 +79,7 @@ class Scene:
 
 
 _STRUCTURAL_TOP = {"scene", "geometry", "probe", "camera", "light", "material", "render"}
-_CAMERA_KEYS = {"position", "target", "up", "fov", "ortho", "height"}
+_CAMERA_KEYS = {"position", "target", "up", "fov", "ortho", "height", "width"}
 
 
 def load(path: str | os.PathLike, registry: Registry) -> Scene:
@@ -188,6 +188,7 @@ def _cameras(table: dict, where: str) -> tuple[dict[str, Camera], str]:
             fov=_number(spec.get("fov", 45.0), f"{key}.fov", where, 1.0, 170.0),
             ortho=_bool(spec.get("ortho", False), f"{key}.ortho", where),
             height=_number(spec.get("height", 2.0), f"{key}.height", where, 1e-9, 1e9),
+            width=_number(spec["width"], f"{key}.width", where, 1e-9, 1e9) if "width" in spec else None,
         )
     if default is None:
         default = next(iter(cams), "")
@@ -271,6 +272,8 @@ def dumps(scene: Scene, registry: Registry) -> str:
                      f"up = {_toml(cam.up)}", f"fov = {_toml(cam.fov)}"]
             if cam.ortho:
                 lines += ["ortho = true", f"height = {_toml(cam.height)}"]
+                if cam.width is not None:
+                    lines.append(f"width = {_toml(cam.width)}")
             out.append("\n".join(lines) + "\n")
     tables: dict[str, list[str]] = {}
     for p in registry:

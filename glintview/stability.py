@@ -244,6 +244,30 @@ def transition_dip(lods: Sequence[float], contrasts: Sequence[float], ses: Seque
     return Dip(deepest=float(c[i]), at_lod=float(lods[i]), highest=float(c[j]), at_lod_highest=float(lods[j]), se=se)
 
 
+def tail_defects(images, N: float, P_g: float, log10_p: float = -12.0) -> int:
+    """Pixels whose value the exact law all but rules out: a reflecting count K = X N P_g whose
+    upper tail P(K' >= K) under Binomial(N, P_g) is below 10^log10_p by the Chernoff bound
+    exp(-N KL(K/N || P_g)) (an upper bound, so a pixel flagged here is a defect, not bad luck:
+    over a million pixels a correct method flags one with probability about 1e-6).
+
+    Only meaningful with a fixed density (the mixture of a randomised density has heavier tails).
+    """
+    if not (N > 0 and 0 < P_g < 1):
+        return 0
+    x = np.concatenate([np.asarray(i, dtype=np.float64).ravel() for i in images])
+    x = x[np.isfinite(x)]
+    a = x * P_g  # K / N
+    hi = a > P_g
+    if not hi.any():
+        return 0
+    a = a[hi]
+    over = a >= 1.0  # more reflecting microdetails than the footprint holds
+    a = np.minimum(a, 1.0 - 1e-15)
+    kl = a * np.log(a / P_g) + (1.0 - a) * np.log((1.0 - a) / (1.0 - P_g))
+    log10_bound = -N * kl / math.log(10.0)
+    return int(np.sum(over | (log10_bound < log10_p)))
+
+
 # --------------------------------------------------------------------- exact-model simulation
 def simulate_exact_frames(rate: float, shape=(64, 64), frames: int = FLICKER_FRAMES, d: float = D_STEP,
                           tilt_deg: float = 0.0, rng=None) -> np.ndarray:

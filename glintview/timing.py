@@ -49,12 +49,15 @@ class WallTimer:
             self.ctx.finish()
             self.samples[name].append((time.perf_counter() - t0) * 1e3)
 
-    def collect(self) -> None:
+    def collect(self, wait: bool = False) -> None:
         """Wall samples are complete when taken."""
 
-    def discard(self) -> None:
+    def clear(self) -> None:
+        """Drop the samples taken so far (after warm-up frames)."""
         for s in self.samples.values():
             s.clear()
+
+    discard = clear  # nothing is in flight: after a recompile, clearing is all there is
 
 
 class _Queries:
@@ -73,7 +76,7 @@ class GpuTimer:
 
     kind = GPU
 
-    def __init__(self, ctx: moderngl.Context, ring: int = 8, history: int = 1000):
+    def __init__(self, ctx: moderngl.Context, ring: int = 64, history: int = 1000):
         lib = rawgl.library()
         if lib is None:
             raise RuntimeError("no GL library for timer queries")
@@ -84,6 +87,7 @@ class GpuTimer:
         self._free: dict[str, list[int]] = {}
         self._pending: dict[str, deque] = defaultdict(deque)
         self._skip: set[str] = set()
+        self.untimed = 0  # sections that found the ring full (the CPU ran `ring` frames ahead)
 
     def _query(self, name: str) -> int | None:
         if name not in self._free:
@@ -92,7 +96,10 @@ class GpuTimer:
             self._free[name] = list(ids)
             self._skip.add(name)  # first result after start (a compile) is unreliable
         free = self._free[name]
-        return free.pop() if free else None  # ring full: this frame's pass goes untimed
+        if not free:
+            self.untimed += 1  # ring full: this frame's pass goes untimed
+            return None
+        return free.pop()
 
     @contextlib.contextmanager
     def section(self, name: str):
@@ -124,11 +131,15 @@ class GpuTimer:
                     continue
                 self.samples[name].append(result.value / 1e6)
 
-    def discard(self) -> None:
-        """Drop collected samples and mark the next result of every pass unreliable (after a recompile)."""
+    def clear(self) -> None:
+        """Drop the samples taken so far (after warm-up frames); results in flight are waited for."""
         self.collect(wait=True)
         for s in self.samples.values():
             s.clear()
+
+    def discard(self) -> None:
+        """clear(), and mark the next result of every pass unreliable (after a recompile)."""
+        self.clear()
         self._skip.update(self._free)
 
     def release(self) -> None:

@@ -77,5 +77,7 @@ void main() {
     } else {
         value = r.anisotropy;
     }
-    fragColor = vec4(value, value, value, 1.0);
+    // G: whether the beauty view shades this pixel (lit and facing the
+    // viewer), so that cell counts can be taken over the work a frame does
+    fragColor = vec4(value, lit ? 1.0 : 0.0, 0.0, 1.0);
 }

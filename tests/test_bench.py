@@ -206,8 +206,11 @@ class _DroppingTimer:
         import contextlib
         return contextlib.nullcontext()
 
-    def collect(self):
+    def collect(self, wait=False):
         pass
+
+    def clear(self):
+        self.inner.clear()
 
 
 def test_missing_samples_are_topped_up_to_the_requested_frames(session):
@@ -236,3 +239,12 @@ def test_plan_needs_no_gl_context():
         ("fullscreen", "isotropic", "zk16"), ("fullscreen", "grazing", "zk16")]
     assert all(j.scene.values["material.max_anisotropy"] == 16 for j in jobs)
     assert bench.plan(cat, ["fullscreen"], ["zk16"], max_anisotropy=4)[0].scene.values["material.max_anisotropy"] == 4
+
+
+def test_default_frames_are_few_on_a_software_renderer(session):
+    frames, warmup = bench.default_frames(session.ctx)
+    if context.info(session.ctx).is_software:
+        assert (frames, warmup) == bench.DEFAULT_FRAMES["software"]
+    else:
+        assert (frames, warmup) == bench.DEFAULT_FRAMES["gpu"]
+    assert frames >= 1 and warmup >= 0

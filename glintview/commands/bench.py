@@ -14,7 +14,7 @@ import shlex
 import sys
 from pathlib import Path
 
-from glintview import bench, context, paths, timing
+from glintview import bench, paths, timing
 from glintview.errors import BadInput
 from glintview.output import atomic_write_bytes
 from glintview.registry import catalog as make_catalog
@@ -24,26 +24,23 @@ from glintview.session import Session
 NAME = "bench"
 HELP = "time each pass over the paper's scenes, cameras and methods; print the table"
 
-# Frames when --frames / --warmup are not given: a software rasterizer takes
-# seconds per full-HD frame, a GPU milliseconds.
-FRAMES = {"software": (3, 1), "gpu": (100, 10)}
 SUFFIX_FORMATS = {".md": "md", ".markdown": "md", ".csv": "csv", ".json": "json"}
 
 
 def configure(p):
     p.add_argument("scenes", nargs="*", metavar="SCENE",
                    help=f"scene files or names in scenes/ (default: {' '.join(bench.DEFAULT_SCENES)})")
-    p.add_argument("--size", default="x".join(map(str, bench.DEFAULT_SIZE)),
+    p.add_argument("--size", default="x".join(map(str, bench.DEFAULT_SIZE)), metavar="WxH",
                    help="WIDTHxHEIGHT (default 1920x1080, the paper's)")
-    p.add_argument("--frames", type=int, help="measured frames per row (default: 3 on a software rasterizer, 100 on a GPU)")
-    p.add_argument("--warmup", type=int, help="warm-up frames per row, not measured (default: 1 software, 10 GPU)")
+    p.add_argument("--frames", type=int, metavar="N", help="measured frames per row (default: 3 on a software rasterizer, 100 on a GPU)")
+    p.add_argument("--warmup", type=int, metavar="N", help="warm-up frames per row, not measured (default: 1 software, 10 GPU)")
     p.add_argument("--method", action="extend", nargs="+", metavar="NAME",
-                   help=f"glint methods (default: {' '.join(bench.DEFAULT_METHODS)})")
+                   help=f"glint methods (default: {' '.join(bench.DEFAULT_METHODS)}); name scenes before it")
     p.add_argument("--camera", action="extend", nargs="+", metavar="NAME",
                    help="camera presets (default: isotropic and grazing, where a scene has them)")
     p.add_argument("--format", choices=bench.FORMATS, help="md (default), csv or json; -o FILE.csv/.json implies it")
-    p.add_argument("-o", "--output", help="write to FILE (atomically) instead of standard output")
-    p.add_argument("--max-anisotropy", type=float, default=bench.DEFAULT_MAX_ANISOTROPY,
+    p.add_argument("-o", "--output", metavar="FILE", help="write to FILE (atomically) instead of standard output")
+    p.add_argument("--max-anisotropy", type=float, default=bench.DEFAULT_MAX_ANISOTROPY, metavar="A",
                    help="material.max_anisotropy for every scene (default 16, the talk's)")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override a parameter in every scene, e.g. material.density=1e8 (repeatable)")
@@ -101,9 +98,9 @@ def run(args) -> int:
     jobs = bench.plan(catalog, scenes, methods, args.camera, overrides, args.max_anisotropy)
 
     with open_session() as s:
-        kind = "software" if context.info(s.ctx).is_software else "gpu"
-        frames = args.frames if args.frames is not None else FRAMES[kind][0]
-        warmup = args.warmup if args.warmup is not None else FRAMES[kind][1]
+        d_frames, d_warmup = bench.default_frames(s.ctx)
+        frames = args.frames if args.frames is not None else d_frames
+        warmup = args.warmup if args.warmup is not None else d_warmup
         timer = timing.timer_for(s.ctx, None if args.timer == "auto" else args.timer)
         try:
             report = bench.run(

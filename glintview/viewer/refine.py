@@ -77,7 +77,8 @@ class Refiner:
     def status(self) -> str:
         """What the panel says about resolution."""
         if not self.software:
-            return f"hardware renderer: full resolution ({self.full_scale:.0%}), {'every frame' if self.continuous else 'on change'}"
+            every = "every frame" if self.continuous else "on change"
+            return f"hardware renderer: internal resolution {self.full_scale:.0%}, rendered {every}"
         if self.coarse:
-            return f"software renderer: {self.scale:.0%} resolution while you drag; refines when idle"
-        return f"software renderer: refined, full resolution ({self.full_scale:.0%}); drags render coarser"
+            return f"software renderer: drawing at {self.scale:.0%} while you drag; refines when idle"
+        return f"software renderer: refined (internal resolution {self.full_scale:.0%}); drags draw coarser"

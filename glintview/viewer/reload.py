@@ -109,12 +109,12 @@ class Reloader:
                 if ev.ok:
                     self._awaiting.append(ev)
                     changed = True
-            if changed:
-                self.generation += 1
         for key, failed in list(self._failed.items()):
             if any(_stamp(p) != s for p, s in failed.stamps.items()):
                 del self._failed[key]  # a file it named changed: the next ensure() tries again
                 changed = True
+        if changed:
+            self.generation += 1
         return changed
 
     def presented(self) -> None:

@@ -62,12 +62,11 @@ def value_at(p: Param, t: float):
     """The value of ``p`` at slider position ``t`` (clamped to [0, 1]); ints are rounded."""
     t = min(1.0, max(0.0, float(t)))
     lo, hi = float(p.lo), float(p.hi)
-    if p.scale == "log":
-        if t == 0.0:
-            v = lo
-        else:
-            a, b = _log_bounds(p)
-            v = math.exp(a + t * (b - a))
+    if t == 0.0 or t == 1.0:
+        v = lo if t == 0.0 else hi  # the ends are the declared bounds exactly
+    elif p.scale == "log":
+        a, b = _log_bounds(p)
+        v = math.exp(a + t * (b - a))
     else:
         v = lo + t * (hi - lo)
     v = min(hi, max(lo, v))  # exp/log round-off must not leave the declared range

@@ -78,13 +78,18 @@ def draw(timers: dict, kind: str, renderer_name: str, clock: FrameClock, width: 
     """The chart (one line per pass and side) and a line of medians."""
     from imgui_bundle import imgui, implot
 
-    imgui.text(f"{renderer_name}")
+    imgui.push_text_wrap_pos(0.0)
+    imgui.text_unformatted(renderer_name)
     imgui.text_disabled(f"timer: {kind}")
+    imgui.pop_text_wrap_pos()
     cpu = median(clock.cpu_ms, 120)
-    imgui.text(f"UI {clock.fps:5.1f} fps   scene renders {clock.renders_per_s:4.1f}/s   "
-               f"CPU {cpu:.2f} ms/frame" if cpu is not None else f"UI {clock.fps:5.1f} fps")
-    if imgui.is_item_hovered():
-        imgui.set_tooltip("CPU: Python and UI work per frame outside GL (event handling, panel, script, reload poll)")
+    imgui.text(f"UI {clock.fps:.1f} fps   renders {clock.renders_per_s:.1f}/s")
+    if cpu is not None:
+        imgui.same_line()
+        imgui.text(f"  CPU {cpu:.2f} ms")
+        if imgui.is_item_hovered():
+            imgui.set_tooltip("median CPU time per frame of Python and the UI outside GL work\n"
+                              "(events, reload poll, panel, camera; not rendering, not the imgui draw calls)")
     any_samples = any(len(s) for t in timers.values() for s in t.samples.values())
     if not any_samples:
         imgui.text_disabled("no renders timed yet")
@@ -114,4 +119,6 @@ def draw(timers: dict, kind: str, renderer_name: str, clock: FrameClock, width: 
             parts.append((side, meds, total))
     for side, meds, total in parts:
         prefix = f"{side}: " if len(timers) > 1 else ""
-        imgui.text(prefix + "  ".join(f"{n} {m:.2f}" for n, m in meds) + f"  = {total:.2f} ms (median)")
+        imgui.push_text_wrap_pos(0.0)
+        imgui.text_unformatted(prefix + "  ".join(f"{n} {m:.2f}" for n, m in meds) + f"  = {total:.2f} ms (median)")
+        imgui.pop_text_wrap_pos()

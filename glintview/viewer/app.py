@@ -1,0 +1,476 @@
+"""The viewer's window and main loop; every GL call happens on this thread.
+
+One frame: poll the shader library (hot reload), advance a script, build
+the imgui panel and handle viewport input (orbit, pan, zoom, the A/B
+divider), render the scene if it changed (at a reduced resolution while
+dragging on a software rasterizer, refined when idle), draw the scene
+image and the panel into the offscreen composite, show it, write any
+screenshot from the composite. A shader error or a failed render never
+ends the loop: the last good image stays and the panel shows why.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import time
+from dataclasses import replace
+from pathlib import Path
+
+from glintview import context
+from glintview.errors import BadInput, WorkFailed
+from glintview.output import atomic_write_bytes, write_png
+from glintview.viewer import compare, presets
+from glintview.viewer.model import SIDES, ViewerModel
+from glintview.viewer.options import Options, Prepared, prepare
+from glintview.viewer.orbit import Orbit
+from glintview.viewer.refine import Refiner
+from glintview.viewer.timings import FrameClock, median
+
+VIEW_CAMERA = "viewer"
+FONT = "Roboto/Roboto-Regular.ttf"
+FONT_SIZE = 15.0
+
+
+def _ignore(*args) -> None:
+    """A glfw callback that drops the event."""
+
+
+def run(opts: Options) -> int:
+    return Viewer(prepare(opts)).run()
+
+
+class Viewer:
+    def __init__(self, prepared: Prepared):
+        self.opts = prepared.options
+        self.catalog = prepared.catalog
+        self.registry = prepared.catalog.registry
+        self.shaders_root = prepared.shaders_root
+        self.model = ViewerModel(prepared.scene, self.registry)
+        self.camera_name = self.opts.camera or prepared.scene.default_camera
+        self.orbit = Orbit.from_camera(prepared.scene.camera(self.camera_name))
+        self._probe_camera = prepared.scene.camera(self.camera_name) if prepared.scene.is_probe else None
+        self.actions = prepared.actions
+        self.frame = 0
+        self.render_error: str | None = None
+        self.gl_warning: str | None = None
+        self.internal_size = (0, 0)
+        self.clock = FrameClock()
+        self._screenshots: list[tuple[Path, str]] = []
+        self._drag: tuple[str, int] | None = None
+        self._rendered_key = None
+        self._key = None
+        self._calm = 0
+        self._viewport_px = (1, 1)
+
+    # ============================================================ setup
+    def _open(self) -> None:
+        import OpenGL
+
+        OpenGL.ERROR_CHECKING = False  # a stray GL error must not raise inside imgui's renderer; see gl_warning
+        import glfw
+        from imgui_bundle import imgui, implot
+        from imgui_bundle.python_backends.glfw_backend import GlfwRenderer
+
+        from glintview.glsl.library import ShaderLibrary
+        from glintview.renderer import Renderer
+        from glintview.timing import timer_for
+        from glintview.viewer.panel import Panel
+        from glintview.viewer.present import Presenter
+        from glintview.viewer.reload import Reloader
+        from glintview.viewer.script import Runner
+
+        self.glfw, self.imgui = glfw, imgui
+        w, h = self.opts.size
+        self.window, self.ctx = context.window(w, h, f"glintview: {self.model.scene.name}", self.opts.visible)
+        glfw.swap_interval(0 if self.opts.scripted else 1)
+        info = context.info(self.ctx)
+        self.software = info.is_software
+        self.renderer_name = info.describe()
+        self.imgui_ctx = imgui.create_context()
+        self.implot_ctx = implot.create_context()
+        io = imgui.get_io()
+        io.set_ini_filename(None)
+        self._font(io)
+        imgui.style_colors_dark()
+        style = imgui.get_style()
+        style.window_rounding = 0.0
+        style.frame_rounding = 3.0
+        style.grab_rounding = 3.0
+        style.item_spacing = imgui.ImVec2(6.0, 5.0)
+        self.backend = GlfwRenderer(self.window)
+        if self.opts.scripted:
+            # scripted runs see only the script's mouse: the pointer of the display (Xvfb's sits
+            # in the middle of the screen) must not hover widgets or drag the camera
+            glfw.set_cursor_pos_callback(self.window, _ignore)
+            glfw.set_mouse_button_callback(self.window, _ignore)
+            glfw.set_scroll_callback(self.window, _ignore)
+            io.add_mouse_pos_event(-1.0, -1.0)
+        self.library = ShaderLibrary(self.ctx, self.shaders_root)
+        self.timers = {"A": timer_for(self.ctx), "B": timer_for(self.ctx)}
+        self.timer_kind = self.timers["A"].kind
+        self.renderer = Renderer(self.ctx, self.library, self.catalog, timer=self.timers["A"])
+        self.presenter = Presenter(self.ctx)
+        self.reloader = Reloader(self.library)
+        self.refiner = Refiner(self.software, full_scale=self.opts.render_scale, continuous=self.opts.continuous)
+        self.panel = Panel(self)
+        self.runner = Runner(self.actions, self, str(self.opts.script)) if self.actions is not None else None
+
+    def _font(self, io) -> None:
+        import imgui_bundle
+
+        path = Path(imgui_bundle.__file__).parent / "assets" / "fonts" / FONT
+        if path.is_file():
+            try:
+                io.fonts.add_font_from_file_ttf(str(path), FONT_SIZE)
+            except Exception:  # the built-in font will do
+                pass
+
+    def _close(self) -> None:
+        from imgui_bundle import imgui, implot
+
+        for name in ("backend",):
+            obj = getattr(self, name, None)
+            if obj is not None:
+                try:
+                    obj.shutdown()
+                except Exception:
+                    pass
+        if getattr(self, "implot_ctx", None) is not None:
+            implot.destroy_context(self.implot_ctx)
+        if getattr(self, "imgui_ctx", None) is not None:
+            imgui.destroy_context(self.imgui_ctx)
+        for name in ("presenter", "renderer", "library"):
+            obj = getattr(self, name, None)
+            if obj is not None:
+                obj.release()
+        for t in getattr(self, "timers", {}).values():
+            if hasattr(t, "release"):
+                t.release()
+        if getattr(self, "ctx", None) is not None:
+            self.ctx.release()
+        if getattr(self, "window", None) is not None:
+            self.glfw.destroy_window(self.window)
+            self.glfw.terminate()
+
+    # ============================================================ loop
+    def run(self) -> int:
+        try:
+            self._open()
+            return self._loop()
+        finally:
+            self._close()
+
+    def _loop(self) -> int:
+        glfw, imgui = self.glfw, self.imgui
+        deadline = time.monotonic() + self.opts.timeout
+        while True:
+            if not self.opts.scripted and self._calm > 4 and not self.render_pending():
+                glfw.wait_events_timeout(self.reloader.interval)  # nothing to do: sleep until input or the next poll
+            else:
+                glfw.poll_events()
+            t0 = time.perf_counter()
+            if glfw.window_should_close(self.window):
+                break
+            self.backend.process_inputs()
+            tp = time.perf_counter()
+            reloaded = self.reloader.poll()
+            if reloaded:
+                t0 += time.perf_counter() - tp  # a rebuild is the driver's compile, not the viewer's Python
+                if self.timer_kind.startswith("gpu"):
+                    for t in self.timers.values():
+                        t.discard()  # the first query after a compile is unreliable (PLATFORM.md)
+            if self.runner is not None:
+                self.runner.step(self.frame)
+            imgui.new_frame()
+            panel_rect, view_rect, fb = self._layout()
+            self.panel.draw(panel_rect)
+            interacting = self._viewport_input(view_rect) or self.panel.widgets.active
+            imgui.render()
+            now = time.monotonic()
+            self._maybe_follow_probe()
+            self._key = (self.model.revision, self.orbit, self._viewport_px, self.reloader.generation)
+            dirty = self._key != self._rendered_key
+            full_pixels = self._viewport_px[0] * self._viewport_px[1]
+            cpu_s = time.perf_counter() - t0
+            scale = self.refiner.decide(now, dirty, interacting, full_pixels)
+            rendered = scale is not None and self._render(scale)
+            self.presenter.ensure_composite(fb)
+            self.presenter.compose((0, 0, *self._viewport_px))
+            t2 = time.perf_counter()
+            self.backend.render(imgui.get_draw_data())
+            self.clock.gl_submit_ms.append((time.perf_counter() - t2) * 1e3)
+            self.presenter.to_screen(fb)
+            glfw.swap_buffers(self.window)
+            t3 = time.perf_counter()
+            if rendered:
+                self.reloader.presented()
+                self.clock.rendered()
+            err = self.ctx.error
+            if err != "GL_NO_ERROR":
+                self.gl_warning = f"GL error {err} at frame {self.frame} (reported, not fatal)"
+            for t in self.timers.values():
+                t.collect()
+            cpu_s += time.perf_counter() - t3  # bookkeeping after the GL work of the frame
+            self.clock.cpu_ms.append(cpu_s * 1e3)
+            self._write_screenshots()
+            self.clock.tick()
+            self._calm = 0 if (interacting or rendered or imgui.get_io().mouse_delta.x or imgui.get_io().mouse_delta.y) else self._calm + 1
+            self.frame += 1
+            if self.opts.scripted:
+                if (self.runner is None or self.runner.done) and self.frame >= (self.opts.frames or 1):
+                    break
+                if time.monotonic() > deadline:
+                    raise WorkFailed(f"scripted run did not finish within {self.opts.timeout:g} s (frame {self.frame})")
+        if self.opts.screenshot is not None:
+            write_png(self.opts.screenshot, self.presenter.read_composite())
+            print(f"wrote {self.opts.screenshot} ({self.presenter.composite.size[0]}x{self.presenter.composite.size[1]}, "
+                  f"frame {self.frame}, {self.model.get('material.method', 0)})")
+        return 0
+
+    def _layout(self):
+        """(panel rect, viewport rect) in window coordinates, and the framebuffer size."""
+        glfw = self.glfw
+        ww, wh = glfw.get_window_size(self.window)
+        fw, fh = glfw.get_framebuffer_size(self.window)
+        ww, wh, fw, fh = max(ww, 1), max(wh, 1), max(fw, 1), max(fh, 1)
+        pw = self.opts.panel_width or int(min(400, max(280, 0.36 * ww)))
+        pw = min(pw, ww - 32)
+        sx = fw / ww
+        self._viewport_px = (max(1, int(round((ww - pw) * sx))), fh)
+        return (ww - pw, 0, pw, wh), (0, 0, ww - pw, wh), (fw, fh)
+
+    # ============================================================ input
+    def _viewport_input(self, rect) -> bool:
+        imgui = self.imgui
+        io = imgui.get_io()
+        mx, my = io.mouse_pos.x, io.mouse_pos.y
+        x, y, w, h = rect
+        inside = x <= mx < x + w and y <= my < y + h
+        free = inside and not io.want_capture_mouse
+        m = self.model
+        hot = m.compare and free and compare.near_divider(mx, my, rect, m.divider)
+        if self._drag is None and free:
+            for button in (0, 1, 2):
+                if imgui.is_mouse_clicked(button):
+                    if button == 0 and hot:
+                        mode = "divider"
+                    elif button == 0 and not io.key_shift:
+                        mode = "orbit"
+                    else:
+                        mode = "pan"
+                    self._drag = (mode, button)
+                    break
+        wheel = io.mouse_wheel if free else 0.0
+        if wheel:
+            self.move_camera("zoom", wheel, 0.0)
+        if self._drag is not None:
+            mode, button = self._drag
+            if not imgui.is_mouse_down(button):
+                self._drag = None
+            elif mode == "divider":
+                m.set_compare(divider=compare.divider_at(mx, rect))
+            elif io.mouse_delta.x or io.mouse_delta.y:
+                self.move_camera(mode, io.mouse_delta.x, io.mouse_delta.y)
+        if hot or (self._drag is not None and self._drag[0] == "divider"):
+            imgui.set_mouse_cursor(imgui.MouseCursor_.resize_ew)
+        if not io.want_capture_keyboard and imgui.is_key_pressed(imgui.Key.r, False):
+            self.reset_camera()
+        if m.compare:
+            labels = tuple(f"{s}: {m.get('material.method', s)}" for s in SIDES)
+            compare.draw_overlay(imgui.get_background_draw_list(), rect, m.divider, labels,
+                                 hot or (self._drag is not None and self._drag[0] == "divider"))
+        return self._drag is not None or bool(wheel)
+
+    # ============================================================ camera
+    def select_camera(self, name: str) -> None:
+        scene = self.model.scene_for(0)
+        self.orbit = Orbit.from_camera(scene.camera(name))
+        self.camera_name = name
+
+    def reset_camera(self) -> None:
+        self.select_camera(self.camera_name)
+
+    def move_camera(self, kind: str, a: float, b: float) -> None:
+        h = self._viewport_px[1] / max(self._fb_scale(), 1e-9)
+        if kind == "orbit":
+            self.orbit = self.orbit.rotated(a, b)
+        elif kind == "pan":
+            self.orbit = self.orbit.panned(a, b, h)
+        elif kind == "zoom":
+            self.orbit = self.orbit.zoomed(a)
+        else:
+            raise ValueError(kind)
+
+    def set_fov(self, fov: float) -> None:
+        self.orbit = self.orbit.with_fov(fov)
+
+    def _fb_scale(self) -> float:
+        ww, _ = self.glfw.get_window_size(self.window)
+        fw, _ = self.glfw.get_framebuffer_size(self.window)
+        return fw / max(ww, 1)
+
+    def _maybe_follow_probe(self) -> None:
+        """A probe scene's camera follows probe.* (tilt, extent): so does the view."""
+        if not self.model.scene.is_probe:
+            return
+        cam = self.model.scene_for(0).camera(None)
+        if cam != self._probe_camera:
+            self._probe_camera = cam
+            self.orbit = Orbit.from_camera(cam)
+
+    # ============================================================ rendering
+    def render_pending(self) -> bool:
+        """A change not yet rendered, or a coarse image awaiting refinement."""
+        return self._key != self._rendered_key or self.refiner.pending
+
+    def _render(self, scale: float) -> bool:
+        r, m = self.renderer, self.model
+        vw, vh = self._viewport_px
+        size = (max(1, int(round(vw * scale))), max(1, int(round(vh * scale))))
+        cam = self.orbit.camera(VIEW_CAMERA)
+        size_changed = r.size != size
+        r.resize(size)
+        ok, error = True, None
+        t0 = time.perf_counter()
+        for side, box in compare.scissors(m.divider, size, m.compare):
+            scene = m.scene_for(side)
+            scene = replace(scene, cameras={**scene.cameras, VIEW_CAMERA: cam})
+            method = scene.values["material.method"]
+            needed = (
+                self.reloader.ensure(f"mesh.vert + shade.frag (glints/{method}.glsl)", lambda: r.shading_program(method)),
+                self.reloader.ensure("mesh.vert + depth.frag", r.depth_program),
+                self.reloader.ensure("fullscreen.vert + tonemap.frag", r.tonemap_program),
+            )
+            if any(h is None for h in needed):
+                ok = False
+                continue
+            r.timer = self.timers[SIDES[side]]
+            r.hdr_fbo.scissor = box
+            r.ldr_fbo.scissor = box
+            try:
+                r.render(scene, VIEW_CAMERA, size)
+            except Exception as e:  # never end the loop: say so, keep the last image
+                ok, error = False, f"{type(e).__name__}: {e}"
+        r.hdr_fbo.scissor = None
+        r.ldr_fbo.scissor = None
+        r.timer = self.timers["A"]
+        self.render_error = error
+        if ok or not size_changed:
+            self.presenter.keep(r.ldr_fbo)
+            self.internal_size = size
+        self._rendered_key = self._key
+        if self.software:
+            self.ctx.finish()
+        self.refiner.note(scale, size[0] * size[1], (time.perf_counter() - t0) * 1e3)
+        return True
+
+    def timers_shown(self) -> dict:
+        return {"A": self.timers["A"], "B": self.timers["B"]} if self.model.compare else {"A": self.timers["A"]}
+
+    # ============================================================ files
+    def _target(self, path, suffix: str) -> Path:
+        path = Path(path)
+        if path.suffix.lower() != suffix:
+            raise BadInput(f"{path}: expected a file name ending in {suffix}")
+        if not path.parent.exists() and path.parent == Path("out"):
+            path.parent.mkdir()
+        if not path.parent.is_dir():
+            raise BadInput(f"{path}: the folder {path.parent} does not exist")
+        return path
+
+    def save_preset(self, path, strict: bool = False) -> bool:
+        try:
+            target = self._target(path, ".toml")
+            presets.save(self.model.scene_for(None), self.registry, target, camera=self.orbit.camera(VIEW_CAMERA))
+        except BadInput as e:
+            self.panel.say(str(e), False)
+            if strict:
+                raise
+            return False
+        self.panel.say(f"saved {target}")
+        return True
+
+    def load_preset(self, path, strict: bool = False) -> bool:
+        try:
+            scene = presets.load(path, self.registry)
+        except BadInput as e:
+            self.panel.say(str(e), False)
+            if strict:
+                raise
+            return False
+        self.model.load(scene)
+        self.camera_name = scene.default_camera
+        self._probe_camera = None
+        self.select_camera(self.camera_name)
+        self.panel.say(f"loaded {path}")
+        return True
+
+    def request_screenshot(self, path, what: str = "window") -> None:
+        try:
+            self._screenshots.append((self._target(path, ".png"), what))
+        except BadInput as e:
+            self.panel.say(str(e), False)
+            if self.opts.scripted:
+                raise
+
+    def _write_screenshots(self) -> None:
+        for path, what in self._screenshots:
+            try:
+                image = self.presenter.read_composite() if what == "window" else self.presenter.read_display()
+                if image is None:
+                    raise WorkFailed("no scene image yet")
+                write_png(path, image)
+                self.panel.say(f"wrote {path} ({image.shape[1]}x{image.shape[0]})")
+            except (OSError, WorkFailed, BadInput) as e:
+                self.panel.say(f"{path}: {e}", False)
+                if self.opts.scripted:
+                    raise WorkFailed(f"{path}: cannot write the screenshot: {e}") from e
+        self._screenshots.clear()
+
+    # ============================================================ report
+    def _uniforms(self, side: int) -> dict:
+        method = self.model.get("material.method", side)
+        out = {}
+        try:
+            handle = self.renderer.shading_program(method)
+        except Exception:
+            return out
+        prog = handle.program
+        import moderngl
+
+        for p in self.registry:
+            if p.uniform and p.uniform in prog and isinstance(prog[p.uniform], moderngl.Uniform):
+                v = prog[p.uniform].value
+                out[p.uniform] = list(v) if isinstance(v, tuple) else v
+        return out
+
+    def write_report(self, path: Path) -> None:
+        image = self.presenter.read_display()
+        problems = [{"program": p.program, "message": p.message, "locations": [list(x) for x in p.locations]}
+                    for p in self.reloader.problems()]
+        data = {
+            "frame": self.frame,
+            "scene": self.model.scene.label,
+            "renderer": self.renderer_name,
+            "timer_kind": self.timer_kind,
+            "compare": self.model.compare,
+            "divider": self.model.divider,
+            "values": {s: self.model.as_dict(i) for i, s in enumerate(SIDES)},
+            "uniforms": {s: self._uniforms(i) for i, s in enumerate(SIDES)},
+            "hints": dict(self.model.hints),
+            "problems": problems,
+            "render_error": self.render_error,
+            "gl_warning": self.gl_warning,
+            "reloads": [{"program": e.program, "ok": e.ok, "compile_s": e.compile_s, "latency_s": e.latency_s,
+                         "error": e.error} for e in self.reloader.events],
+            "image": None if image is None else {
+                "size": [image.shape[1], image.shape[0]], "mean": float(image.mean()),
+                "sha1": hashlib.sha1(image.tobytes()).hexdigest()},
+            "timings_ms": {s: {n: median(t.samples[n]) for n in list(t.samples)} for s, t in self.timers.items()},
+            "cpu": self.clock.summary(),
+            "refine": self.refiner.status(),
+            "camera": {"preset": self.camera_name, **{k: v for k, v in vars(self.orbit.camera()).items() if k != "name"}},
+            "script_log": self.runner.log if self.runner else [],
+        }
+        atomic_write_bytes(path, json.dumps(data, indent=1, default=str).encode("utf-8"))
