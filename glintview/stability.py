@@ -244,28 +244,28 @@ def transition_dip(lods: Sequence[float], contrasts: Sequence[float], ses: Seque
     return Dip(deepest=float(c[i]), at_lod=float(lods[i]), highest=float(c[j]), at_lod_highest=float(lods[j]), se=se)
 
 
-def tail_defects(images, N: float, P_g: float, log10_p: float = -12.0) -> int:
-    """Pixels whose value the exact law all but rules out: a reflecting count K = X N P_g whose
-    upper tail P(K' >= K) under Binomial(N, P_g) is below 10^log10_p by the Chernoff bound
-    exp(-N KL(K/N || P_g)) (an upper bound, so a pixel flagged here is a defect, not bad luck:
-    over a million pixels a correct method flags one with probability about 1e-6).
+def tail_defects(images, expected: float, log10_p: float = -15.0) -> int:
+    """Pixels whose value the exact law all but rules out.
 
-    Only meaningful with a fixed density (the mixture of a randomised density has heavier tails).
+    K = X N P_g is the pixel's count of reflecting microdetails; its upper
+    tail under the exact law is bounded by the Poisson Chernoff bound
+    ``P(K' >= k) <= exp(k - lam - k ln(k / lam))``, lam = N P_g, which also
+    bounds a binomial, a coverage-weighted sum of cell counts and a blend of
+    two levels' counts (up to a factor 2, nothing at 1e-15). A pixel flagged
+    here is a defect, not bad luck: over a million pixels a correct method
+    flags one with probability about 1e-9.
+
+    Only meaningful with a fixed density (a randomised density has heavier tails).
     """
-    if not (N > 0 and 0 < P_g < 1):
+    if not expected > 0:
         return 0
     x = np.concatenate([np.asarray(i, dtype=np.float64).ravel() for i in images])
-    x = x[np.isfinite(x)]
-    a = x * P_g  # K / N
-    hi = a > P_g
-    if not hi.any():
+    k = x[np.isfinite(x)] * expected
+    k = k[k > expected]
+    if k.size == 0:
         return 0
-    a = a[hi]
-    over = a >= 1.0  # more reflecting microdetails than the footprint holds
-    a = np.minimum(a, 1.0 - 1e-15)
-    kl = a * np.log(a / P_g) + (1.0 - a) * np.log((1.0 - a) / (1.0 - P_g))
-    log10_bound = -N * kl / math.log(10.0)
-    return int(np.sum(over | (log10_bound < log10_p)))
+    log_bound = k - expected - k * np.log(k / expected)
+    return int(np.sum(log_bound < log10_p * math.log(10.0)))
 
 
 # --------------------------------------------------------------------- exact-model simulation

@@ -118,7 +118,7 @@ def study_points(catalog) -> list[StudyPoint]:
 class Settings:
     size: int = 128  # accuracy and stability images (pixels square)
     cost_size: int = 256
-    cost_rounds: int = 5  # interleaved rounds ...
+    cost_rounds: int = 7  # interleaved rounds ...
     cost_frames: int = 3  # ... of this many frames per point
     target_se: float = 0.004  # standard error of the bias per sweep point
     transition_octaves: float = 2.0
@@ -202,9 +202,12 @@ class Progress:
 
 
 # --------------------------------------------------------------------- measurements
+MOST_REPEATS = 256  # N P_g = 0.01 (sigma 10) needs 256 images of 128^2 for a 0.5% standard error
+
+
 def _images(session, scene, size: int, target_se: float, repeats: int | None = None):
     m = ruler.model(scene.values, size)
-    reps = repeats or repeats_for(m, size, target_se)
+    reps = repeats or repeats_for(m, size, target_se, MOST_REPEATS)
     o = scene.values["probe.uv_offset"]
     return m, [ndf_ratio(session, scene.with_values({"probe.uv_offset": o + REPEAT_SHIFT * r}), size) for r in range(reps)]
 
@@ -220,7 +223,7 @@ def measure_probe(session, scene, size: int, target_se: float, axis: str = "", c
         "sigma_exact": m.sigma, "p_zero": m.p_zero, "repeats": len(images), "pixels": f.pixels,
         "bias": f.bias, "bias_se": f.bias_se, "contrast": f.contrast, "contrast_se": c.se,
         "zero_fraction_error": f.zero_fraction_error, "accuracy_error": f.accuracy_error, "finite": f.finite,
-        "tail_defects": stability.tail_defects(images, m.N, m.P_g),
+        "tail_defects": stability.tail_defects(images, m.expected),
         "lod": stability.continuous_lod(scene.values, size),
     }
 
@@ -238,6 +241,7 @@ def summarise_accuracy(rows: Sequence[dict], fixed_density: bool = True) -> dict
         "mean_abs_zero_fraction_error": float(np.mean([abs(r["zero_fraction_error"]) for r in rows])),
         "non_finite_points": int(sum(not r["finite"] for r in rows)),
         "tail_defects": int(sum(r["tail_defects"] for r in rows)) if fixed_density else None,
+        "tail_defect_points": int(sum(r["tail_defects"] > 0 for r in rows)),
         "pixels": int(sum(r["pixels"] for r in rows)), "points": len(rows),
     }
     if not fixed_density:
@@ -255,9 +259,24 @@ def _shade_ms(timer) -> float | None:
     return s[-1] if s else None
 
 
+COST_EXTENT = 2.0 ** 0.5  # cost probe: log2(footprint) mid-way between two levels at 256 px (see measure_costs)
+
+
 def measure_costs(session, base, points: Sequence[StudyPoint], settings: Settings,
                   progress: Progress | None = None, smooth_key: str = "smooth") -> tuple[dict, str]:
-    """Shading-pass ms and ratio to the smooth pass per point and tilt, interleaved; and the timer's kind."""
+    """Shading-pass ms and ratio to the smooth pass per point and tilt; and the timer's kind.
+
+    The probe's extent is COST_EXTENT times the probe's, so the level of
+    detail sits mid-way between two levels (t = 1/2): at a whole level zk16
+    evaluates one level only and costs about half, a case of measure zero in
+    a real scene. Drift (other processes, clocks) is cancelled by
+    interleaving: every frame of a point follows a frame of the smooth pass,
+    and points are visited in a rotated, alternately reversed order each
+    round. The ratio is the median of all the point's frames over the median
+    of all the smooth frames at that tilt (the smooth pass, about 1 ms, is too
+    short for the ratio of single batches to be steady; their spread is kept
+    as ``batch_ratio_iqr``).
+    """
     from glintview.timing import timer_for
 
     if smooth_key not in {p.key for p in points}:
@@ -268,41 +287,52 @@ def measure_costs(session, base, points: Sequence[StudyPoint], settings: Setting
     renderer.timer = timer
     size = (settings.cost_size, settings.cost_size)
     out: dict[str, dict] = {p.key: {} for p in points}
+
+    def frame(scene) -> float | None:
+        renderer.render(scene, None, size)
+        return _shade_ms(timer)
+
     try:
         for tilt in COST_TILTS:
-            tilt_changes = _mirror_light(tilt) if tilt > 0 else {}
+            tilt_changes = {"probe.extent": base.values["probe.extent"] * COST_EXTENT,
+                            **(_mirror_light(tilt) if tilt > 0 else {})}
             scenes = {p.key: base.with_values({**p.changes, **tilt_changes, "render.view": "beauty"}) for p in points}
             for sc in scenes.values():  # compile and warm every program and cache
-                renderer.render(sc, None, size)
-                renderer.render(sc, None, size)
+                frame(sc)
+                frame(sc)
             samples: dict[str, list[float]] = {p.key: [] for p in points}
+            ratios: dict[str, list[float]] = {p.key: [] for p in points}
             smooth = scenes[smooth_key]
             order = [p.key for p in points if p.key != smooth_key]
             for r in range(settings.cost_rounds):
-                # rotate and alternate the order so no point always follows the same one
                 k = r % len(order) if order else 0
                 seq = order[k:] + order[:k]
                 if r % 2:
                     seq.reverse()
                 for key in seq:
-                    renderer.render(smooth, None, size)
-                    ms = _shade_ms(timer)
-                    if ms is not None:
-                        samples[smooth_key].append(ms)
+                    ref, mine = [], []
                     for _ in range(settings.cost_frames):
-                        renderer.render(scenes[key], None, size)
-                        ms = _shade_ms(timer)
-                        if ms is not None:
-                            samples[key].append(ms)
+                        a, b = frame(smooth), frame(scenes[key])
+                        if a is not None and b is not None:
+                            ref.append(a)
+                            mine.append(b)
+                    if ref:
+                        samples[smooth_key] += ref
+                        samples[key] += mine
+                        ratios[key].append(statistics.median(mine) / statistics.median(ref))
+                        ratios[smooth_key].append(1.0)
                     if progress:
                         progress.step("cost", f"tilt {tilt:g}")
-            ref = statistics.median(samples[smooth_key])
+            ref_ms = statistics.median(samples[smooth_key]) if samples[smooth_key] else math.nan
             for key, s in samples.items():
-                med = statistics.median(s) if s else math.nan
-                q = np.percentile(s, [25, 75]) if s else [math.nan, math.nan]
-                out[key][f"tilt{tilt:g}"] = {"ms": med, "ms_iqr": [float(q[0]), float(q[1])], "samples": len(s),
-                                             "ratio": med / ref if ref > 0 else math.nan, "smooth_ms": ref,
-                                             "changes": tilt_changes}
+                rs = ratios[key]
+                ms = statistics.median(s) if s else math.nan
+                out[key][f"tilt{tilt:g}"] = {
+                    "ratio": ms / ref_ms if key != smooth_key else 1.0,
+                    "batch_ratio_iqr": [float(x) for x in np.percentile(rs, [25, 75])] if rs else [math.nan, math.nan],
+                    "ms": ms, "ms_iqr": [float(x) for x in np.percentile(s, [25, 75])] if s else [math.nan, math.nan],
+                    "smooth_ms": ref_ms, "samples": len(s), "changes": tilt_changes,
+                }
     finally:
         renderer.timer = saved
     return out, timer.kind
@@ -527,43 +557,69 @@ def _finite(x) -> bool:
     return math.isfinite(_num(x))
 
 
+def _axes_fraction(ax, x: float, y: float) -> tuple[float, float]:
+    """Where (x, y) lies in ax's axes fraction (log axes respected), for keeping labels apart."""
+    def frac(v, lim, log):
+        lo, hi = lim
+        if log:
+            v, lo, hi = math.log10(max(v, 1e-30)), math.log10(lo), math.log10(hi)
+        return (v - lo) / (hi - lo) if hi != lo else 0.5
+    return (frac(x, ax.get_xlim(), ax.get_xscale() == "log"), frac(y, ax.get_ylim(), ax.get_yscale() == "log"))
+
+
 def _cost_panels(data: dict, fig, y_of, y_label: str, log_y: bool, top_note, refs=()):
-    axes = fig.subplots(1, len(COST_TILTS), sharey=True)
-    for ax, tilt in zip(np.atleast_1d(axes), COST_TILTS):
+    """One panel per cost tilt: each point at (cost ratio, y); points off the scale (an infinite error,
+    no flicker ratio) at the top edge with a note. Labels are written where they do not crowd another
+    label; the legend at the right names every point."""
+    axes = np.atleast_1d(fig.subplots(1, len(COST_TILTS), sharey=True))
+    ys = [y_of(p) for p in data["points"]]
+    finite = [y for y in ys if _finite(y) and y > 0]
+    lo, hi = (min(finite), max(finite)) if finite else (0.1, 1.0)
+    ceiling = hi * (3.0 if log_y else 1.15)
+    handles = {}
+    for ax, tilt in zip(axes, COST_TILTS):
         tag = f"tilt{tilt:g}"
-        ys = [y_of(p) for p in data["points"]]
-        finite = [y for y in ys if _finite(y) and y > 0]
-        lo, hi = (min(finite), max(finite)) if finite else (0.1, 1.0)
-        ceiling = hi * (3.0 if log_y else 1.15)
-        for i, p in enumerate(data["points"]):
-            c = p["cost"].get(tag, {}).get("ratio")
-            y = y_of(p)
-            st = _style(p, i)
+        placed = []
+        xs = [_num(p["cost"].get(tag, {}).get("ratio")) for p in data["points"]]
+        fx = [x for x in xs if _finite(x) and x > 0]
+        ax.set_xscale("log")
+        if fx:
+            ax.set_xlim(min(fx) / 1.6, max(fx) * 1.6)
+        if log_y:
+            ax.set_yscale("log")
+            ax.set_ylim(lo / 2.0, ceiling * 1.8)
+        # the crowded ones last, so the lone points keep their labels
+        order = sorted(range(len(data["points"])), key=lambda i: -abs(math.log(max(_num(ys[i]), 1e-9)) if _finite(ys[i]) else 9))
+        for i in order:
+            p, c, y = data["points"][i], xs[i], ys[i]
             if not _finite(c):
                 continue
-            if _finite(y) and (y > 0 or not log_y):
-                ax.plot([c], [y], linestyle="none", **st, label=p["key"])
-                ax.annotate(p["key"].replace("zk16-", ""), (c, y), textcoords="offset points", xytext=(5, 3),
-                            fontsize=7, color=st["color"])
-            else:  # off the scale: drawn at the top edge, said in words
-                ax.plot([c], [ceiling], linestyle="none", **{**st, "marker": "^"}, clip_on=False, label=p["key"])
-                ax.annotate(top_note(p), (c, ceiling), textcoords="offset points", xytext=(6, -4), fontsize=7,
-                            color=st["color"])
+            st = _style(p, i)
+            on_scale = _finite(y) and (y > 0 or not log_y)
+            yy = y if on_scale else ceiling
+            (h,) = ax.plot([c], [yy], linestyle="none", **(st if on_scale else {**st, "marker": "^"}),
+                           clip_on=on_scale, label=p["key"])
+            handles.setdefault(p["key"], h)
+            text = p["key"].replace("zk16-", "") if on_scale else top_note(p)
+            pos = _axes_fraction(ax, c, yy)
+            if on_scale and any(abs(pos[0] - q[0]) < 0.09 and abs(pos[1] - q[1]) < 0.045 for q in placed):
+                continue  # crowded: the legend names it
+            placed.append(pos)
+            ax.annotate(text, (c, yy), textcoords="offset points", xytext=(6, 3 if on_scale else -4), fontsize=7,
+                        color=st["color"])
         for value, text, style in refs:
             ax.axhline(value, color="0.4", linestyle=style, linewidth=0.9)
             ax.annotate(text, (1.0, value), xycoords=("axes fraction", "data"), xytext=(-4, 3),
                         textcoords="offset points", ha="right", fontsize=7, color="0.3")
-        ax.set_xscale("log")
-        if log_y:
-            ax.set_yscale("log")
-            ax.set_ylim(lo / 2.0, ceiling * 1.5)
         ax.set_xlabel(f"cost: shading pass / smooth shading pass\n({tag.replace('tilt', 'tilt ')} deg, "
                       f"{data['settings']['cost_size']} px, {data.get('timer', '')})", fontsize=8)
         ax.set_title("head-on" if tilt == 0 else f"grazing ({tilt:g} deg)", fontsize=9)
         ax.grid(True, which="both", alpha=0.25)
         ax.tick_params(labelsize=8)
-    np.atleast_1d(axes)[0].set_ylabel(y_label, fontsize=9)
-    return np.atleast_1d(axes)
+    axes[0].set_ylabel(y_label, fontsize=9)
+    keys = [p["key"] for p in data["points"] if p["key"] in handles]
+    fig.legend([handles[k] for k in keys], keys, loc="center right", fontsize=7, frameon=False, numpoints=1)
+    return axes
 
 
 def _caption(fig, data: dict) -> None:
@@ -574,14 +630,14 @@ def _caption(fig, data: dict) -> None:
 def chart_cost_accuracy(data: dict, path: Path) -> None:
     import matplotlib.pyplot as plt
 
-    fig = plt.figure(figsize=(11, 5.2))
+    fig = plt.figure(figsize=(12.5, 5.4))
     _cost_panels(data, fig, lambda p: _num(p["accuracy"]["summary"]["accuracy_error"]),
                  "summary accuracy error: mean over the sweep of |bias| + |ln contrast ratio|", True,
                  lambda p: f"{p['key']}: no glints (contrast 0, error inf)")
     fig.suptitle("Chart 1: cost against accuracy (lower left is better; hollow: the fixed-density model does not apply)",
                  fontsize=10)
     _caption(fig, data)
-    fig.tight_layout(rect=(0, 0.02, 1, 0.96))
+    fig.tight_layout(rect=(0, 0.02, 0.86, 0.96))
     fig.savefig(path, dpi=110)
     plt.close(fig)
 
@@ -590,7 +646,7 @@ def chart_cost_flicker(data: dict, path: Path) -> None:
     import matplotlib.pyplot as plt
 
     reseed = [c["reseed_ratio"] for p in data["points"] for c in p["flicker"]["configs"]][: len(FLICKER_CONFIGS)]
-    fig = plt.figure(figsize=(11, 5.2))
+    fig = plt.figure(figsize=(12.5, 5.4))
     _cost_panels(data, fig, lambda p: _num(p["flicker"]["ratio"]),
                  "temporal flicker ratio (mean of octave, mid-transition, tilt 60)", True,
                  lambda p: f"{p['key']}: no variance, no flicker ratio",
@@ -599,7 +655,7 @@ def chart_cost_flicker(data: dict, path: Path) -> None:
     fig.suptitle("Chart 2: cost against temporal flicker (1 is the exact model; above: flicker; below: too smooth)",
                  fontsize=10)
     _caption(fig, data)
-    fig.tight_layout(rect=(0, 0.02, 1, 0.96))
+    fig.tight_layout(rect=(0, 0.02, 0.86, 0.96))
     fig.savefig(path, dpi=110)
     plt.close(fig)
 

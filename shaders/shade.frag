@@ -61,7 +61,7 @@ void main() {
         if (lit) {
             vec3 F = fresnel_schlick(uF0, dot(wo, wm));
             float G = smith_G2(wo, wi, uRoughness);
-            color = F * (G * r.D / (4.0 * wo.z * wi.z)) * radiance * wi.z;
+            color = (F * (G * r.D / (4.0 * wo.z * wi.z)) + uDiffuse * INV_PI) * radiance * wi.z;
         }
         fragColor = vec4(color, 1.0);
         return;

@@ -118,7 +118,7 @@ def test_legend_draws_from_the_view_numbers(view):
     first, last = lg.ticks[0], lg.ticks[-1]
     assert first[0] == 0.0 and last[0] == 1.0
     lo, hi = (2.0 ** view.lo, 2.0 ** view.hi) if view.log else (view.lo, view.hi)
-    assert float(first[1].replace("e", "e")) == pytest.approx(lo, rel=0.02)
+    assert float(first[1]) == pytest.approx(lo, rel=0.02)
     assert float(last[1]) == pytest.approx(hi, rel=0.02)
     # the legend's colours are the tonemap pass's ramp
     assert legend.ramp_colour(0.5) == pytest.approx(views.RAMP[2][1])

@@ -62,6 +62,8 @@ class Viewer:
         self._key = None
         self._calm = 0
         self._viewport_px = (1, 1)
+        self.view_rect = (0, 0, 1, 1)
+        self.render_count = 0  # scene renders so far (new timer samples)
 
     # ============================================================ setup
     def _open(self) -> None:
@@ -70,11 +72,11 @@ class Viewer:
         OpenGL.ERROR_CHECKING = False  # a stray GL error must not raise inside imgui's renderer; see gl_warning
         import glfw
         from imgui_bundle import imgui, implot
-        from imgui_bundle.python_backends.glfw_backend import GlfwRenderer
 
         from glintview.glsl.library import ShaderLibrary
         from glintview.renderer import Renderer
         from glintview.timing import timer_for
+        from glintview.viewer.backend import Backend
         from glintview.viewer.panel import Panel
         from glintview.viewer.present import Presenter
         from glintview.viewer.reload import Reloader
@@ -98,7 +100,7 @@ class Viewer:
         style.frame_rounding = 3.0
         style.grab_rounding = 3.0
         style.item_spacing = imgui.ImVec2(6.0, 5.0)
-        self.backend = GlfwRenderer(self.window)
+        self.backend = Backend(self.window)
         if self.opts.scripted:
             # scripted runs see only the script's mouse: the pointer of the display (Xvfb's sits
             # in the middle of the screen) must not hover widgets or drag the camera
@@ -164,22 +166,32 @@ class Viewer:
     def _loop(self) -> int:
         glfw, imgui = self.glfw, self.imgui
         deadline = time.monotonic() + self.opts.timeout
+        seen = (-1, -1)
         while True:
-            if not self.opts.scripted and self._calm > 4 and not self.render_pending():
-                glfw.wait_events_timeout(self.reloader.interval)  # nothing to do: sleep until input or the next poll
+            idle = (not self.opts.scripted and not self.refiner.continuous and self._calm > 4
+                    and not self.render_pending())
+            if idle:
+                glfw.wait_events_timeout(self.reloader.interval)  # sleep until input or the next reload poll
             else:
                 glfw.poll_events()
-            t0 = time.perf_counter()
             if glfw.window_should_close(self.window):
                 break
-            self.backend.process_inputs()
             tp = time.perf_counter()
             reloaded = self.reloader.poll()
+            poll_s = time.perf_counter() - tp
+            news = (self.backend.events, self.reloader.news)
+            if idle and not reloaded and news == seen:
+                self.clock.pause()
+                continue  # nothing happened: the picture on screen is still right
+            seen = news
+            t0 = time.perf_counter()
             if reloaded:
-                t0 += time.perf_counter() - tp  # a rebuild is the driver's compile, not the viewer's Python
                 if self.timer_kind.startswith("gpu"):
                     for t in self.timers.values():
                         t.discard()  # the first query after a compile is unreliable (PLATFORM.md)
+            else:
+                t0 -= poll_s  # an ordinary poll (a few stat calls) is the viewer's own CPU time
+            self.backend.process_inputs()
             if self.runner is not None:
                 self.runner.step(self.frame)
             imgui.new_frame()
@@ -230,15 +242,15 @@ class Viewer:
 
     def _layout(self):
         """(panel rect, viewport rect) in window coordinates, and the framebuffer size."""
-        glfw = self.glfw
-        ww, wh = glfw.get_window_size(self.window)
-        fw, fh = glfw.get_framebuffer_size(self.window)
+        ww, wh = self.backend.window_size
+        fw, fh = self.backend.framebuffer_size
         ww, wh, fw, fh = max(ww, 1), max(wh, 1), max(fw, 1), max(fh, 1)
         pw = self.opts.panel_width or int(min(400, max(280, 0.36 * ww)))
         pw = min(pw, ww - 32)
         sx = fw / ww
         self._viewport_px = (max(1, int(round((ww - pw) * sx))), fh)
-        return (ww - pw, 0, pw, wh), (0, 0, ww - pw, wh), (fw, fh)
+        self.view_rect = (0, 0, ww - pw, wh)
+        return (ww - pw, 0, pw, wh), self.view_rect, (fw, fh)
 
     # ============================================================ input
     def _viewport_input(self, rect) -> bool:
@@ -306,9 +318,7 @@ class Viewer:
         self.orbit = self.orbit.with_fov(fov)
 
     def _fb_scale(self) -> float:
-        ww, _ = self.glfw.get_window_size(self.window)
-        fw, _ = self.glfw.get_framebuffer_size(self.window)
-        return fw / max(ww, 1)
+        return self.backend.framebuffer_size[0] / max(self.backend.window_size[0], 1)
 
     def _maybe_follow_probe(self) -> None:
         """A probe scene's camera follows probe.* (tilt, extent): so does the view."""
@@ -363,6 +373,7 @@ class Viewer:
         if self.software:
             self.ctx.finish()
         self.refiner.note(scale, size[0] * size[1], (time.perf_counter() - t0) * 1e3)
+        self.render_count += 1
         return True
 
     def timers_shown(self) -> dict:
@@ -463,6 +474,7 @@ class Viewer:
             "render_error": self.render_error,
             "gl_warning": self.gl_warning,
             "reloads": [{"program": e.program, "ok": e.ok, "compile_s": e.compile_s, "latency_s": e.latency_s,
+                         "detect_s": None if e.saved is None or e.detected is None else e.detected - e.saved,
                          "error": e.error} for e in self.reloader.events],
             "image": None if image is None else {
                 "size": [image.shape[1], image.shape[0]], "mean": float(image.mean()),

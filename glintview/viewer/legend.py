@@ -41,9 +41,20 @@ class Legend:
 def _value_label(x: float) -> str:
     if x == 0:
         return "0"
-    if abs(x) >= 1e4 or abs(x) < 1e-3:
-        return f"{x:.0e}".replace("e+0", "e").replace("e-0", "e-")
-    return f"{x:g}"
+    if 1e-3 <= abs(x) < 1e6:
+        return f"{x:.6g}"
+    return f"{x:.2g}"
+
+
+def _tick_values(view: views.View, ticks: int) -> list[float]:
+    """Tick positions in ramp units: evenly spaced, on whole powers of two for a log view."""
+    if not view.log:
+        return [view.lo + i / (ticks - 1) * (view.hi - view.lo) for i in range(ticks)]
+    import math
+
+    step = max(1, math.ceil((view.hi - view.lo) / (ticks - 1)))
+    out = [float(view.lo + k * step) for k in range(ticks) if view.lo + k * step < view.hi - step / 2]
+    return out + [float(view.hi)]
 
 
 def legend(view: views.View, ticks: int = 5) -> Legend:
@@ -52,15 +63,10 @@ def legend(view: views.View, ticks: int = 5) -> Legend:
         return Legend(view.doc, (), ())
     stops = tuple((p, tuple(srgb(x) for x in c)) for p, c in views.RAMP)
     out = []
-    for i in range(ticks):
-        t = i / (ticks - 1)
-        v = view.lo + t * (view.hi - view.lo)
-        if view.log:
-            label = _value_label(2.0 ** v) if float(v).is_integer() and abs(v) <= 12 else f"2^{v:g}"
-        else:
-            label = _value_label(v if not float(v).is_integer() else int(v))
-        out.append((t, label))
-    caption = view.doc + (f"  (log2 scale, {_value_label(2.0 ** view.lo)} to {_value_label(2.0 ** view.hi)})" if view.log else "")
+    for v in _tick_values(view, ticks):
+        t = (v - view.lo) / (view.hi - view.lo)
+        out.append((t, _value_label(2.0 ** v if view.log else v)))
+    caption = view.doc + (f" (log scale: ramp over log2 of the value)" if view.log else "")
     return Legend(caption, stops, tuple(out))
 
 

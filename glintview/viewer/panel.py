@@ -34,6 +34,9 @@ class Panel:
         self._force_open: set[str] = set()
         self.hovered = False
         self._labels_px: float | None = None
+        self.chart = timings.Chart()
+        self._sections_key = None
+        self._sections: list[layout.Section] = []
 
     # ------------------------------------------------------------ helpers
     def open_section_of(self, key: str) -> None:
@@ -57,6 +60,13 @@ class Panel:
             names = [label(p) for p in self.v.registry] + ["field of view", "divider"]
             self._labels_px = max(imgui.calc_text_size(n).x for n in names) + 2 * imgui.get_style().item_spacing.x
         return min(self._labels_px, 0.45 * panel_width)
+
+    def _sections_for(self, values) -> list[layout.Section]:
+        key = (values["material.method"], self.v.model.scene.is_probe, values["light.type"])
+        if key != self._sections_key:
+            self._sections_key = key
+            self._sections = layout.sections(self.v.registry, key[0], key[1], values)
+        return self._sections
 
     def say(self, text: str, ok: bool = True) -> None:
         self.message = (text, ok)
@@ -86,7 +96,7 @@ class Panel:
         self._compare_banner()
         m = self.v.model
         values = m.values[m.editing]
-        for section in layout.sections(self.v.registry, values["material.method"], m.scene.is_probe, values):
+        for section in self._sections_for(values):
             if section.key.startswith("material.") and not section.params:
                 continue
             if self._header(section.title):
@@ -98,8 +108,10 @@ class Panel:
         if self._header("Shaders", False):
             self._shaders()
         if self._header("Timings"):
-            timings.draw(self.v.timers_shown(), self.v.timer_kind, self.v.renderer_name, self.v.clock,
-                         imgui.get_content_region_avail().x)
+            shown = self.v.timers_shown()
+            version = (self.v.render_count, sum(len(d) for t in shown.values() for d in t.samples.values()))
+            self.chart.draw(shown, self.v.timer_kind, self.v.renderer_name, self.v.clock,
+                            imgui.get_content_region_avail().x, version)
         self.hovered = imgui.is_window_hovered(imgui.HoveredFlags_.child_windows)
         imgui.end()
 

@@ -57,6 +57,7 @@ class ReloadEvent:
     saved: float | None  # mtime of the newest file of the program (the save), time.time() clock
     latency_s: float | None = None  # save to the first image presented with the new program
     error: str | None = None
+    detected: float | None = None  # time.time() when the poll that saw the change began
 
 
 def label(handle) -> str:
@@ -92,19 +93,23 @@ class Reloader:
         self.events: deque[ReloadEvent] = deque(maxlen=50)
         self._failed: dict[str, _Failed] = {}
         self._awaiting: list[ReloadEvent] = []
-        self.generation = 0  # bumps when any program was rebuilt successfully
+        self.generation = 0  # bumps when the image must be rendered again (a rebuild, a failure to retry)
+        self.news = 0  # bumps on every rebuild, good or bad (the panel has something new to show)
 
     # ------------------------------------------------------------ per frame
     def poll(self) -> bool:
         """Rebuild changed programs; True when the image must be rendered again."""
         t0 = time.perf_counter()
+        started = time.time()
         rebuilt = self.library.poll(min_interval=self.interval)
         changed = False
         if rebuilt:
+            self.news += 1
             dt = time.perf_counter() - t0
             now = time.time()
             for h in rebuilt:
-                ev = ReloadEvent(now, label(h), h.error is None, dt, _newest_mtime(h.files), error=h.error)
+                ev = ReloadEvent(now, label(h), h.error is None, dt, _newest_mtime(h.files), error=h.error,
+                                 detected=started)
                 self.events.append(ev)
                 if ev.ok:
                     self._awaiting.append(ev)

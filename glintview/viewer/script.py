@@ -14,6 +14,8 @@ Actions (optional fields in brackets):
 * ``set`` key value [side]: through the model, as ``--set`` (a string value is parsed as ``--set`` text);
 * ``slider`` key position [axis u|v] [side]: the function the panel's slider calls;
 * ``drag`` key position [axis]: real mouse events, fed to imgui, drag that slider on the panel;
+* ``drag_view`` dx dy [button 0 orbit|1 pan] [frames] [at [fx, fy]]: a mouse drag in the viewport
+  (or on the A/B divider when ``at`` is on it), spread over ``frames`` frames;
 * ``camera`` preset | ``reset`` | ``orbit`` dx dy | ``pan`` dx dy | ``zoom`` steps;
 * ``compare`` [on] [divider] [edit A|B]; ``copy`` from to;
 * ``edit`` file (relative to the shaders root) and one of ``replace`` [old, new], ``append`` text, ``text``;
@@ -45,6 +47,7 @@ ACTIONS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
     "set": (("key", "value"), ("side",)),
     "slider": (("key", "position"), ("axis", "side")),
     "drag": (("key", "position"), ("axis",)),
+    "drag_view": (("dx", "dy"), ("button", "frames", "at")),
     "camera": (("preset",), ()),
     "reset": ((), ()),
     "orbit": (("dx", "dy"), ()),
@@ -123,6 +126,12 @@ def parse(data, where: str) -> list[Action]:
             r = args["replace"]
             if not (isinstance(r, list) and len(r) == 2 and all(isinstance(x, str) for x in r)):
                 raise BadInput(f"{where}: action {i} (edit): replace must be [old, new] (two strings)")
+        if "at" in args and not (isinstance(args["at"], list) and len(args["at"]) == 2
+                                 and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in args["at"])):
+            raise BadInput(f"{where}: action {i} ({do}): at must be [fx, fy], fractions of the viewport")
+        for k in ("button", "frames"):
+            if k in args and (isinstance(args[k], bool) or not isinstance(args[k], int) or args[k] < 0):
+                raise BadInput(f"{where}: action {i} ({do}): {k} must be a whole number, got {args[k]!r}")
         for k in ("position", "dx", "dy", "steps", "divider", "timeout"):
             if k in args and (isinstance(args[k], bool) or not isinstance(args[k], (int, float))):
                 raise BadInput(f"{where}: action {i} ({do}): {k} must be a number, got {args[k]!r}")
@@ -247,6 +256,28 @@ class Runner:
         io.add_mouse_button_event(0, False)
         yield
         io.add_mouse_pos_event(-1.0, -1.0)  # the mouse leaves: nothing stays hovered
+        yield
+
+    def _do_drag_view(self, a):
+        from imgui_bundle import imgui
+
+        v = self.viewer
+        x, y, w, h = v.view_rect
+        fx, fy = a.args.get("at", [0.5, 0.5])
+        px, py = x + fx * w, y + fy * h
+        button = int(a.args.get("button", 0))
+        n = max(1, int(a.args.get("frames", 10)))
+        io = imgui.get_io()
+        io.add_mouse_pos_event(px, py)
+        yield
+        io.add_mouse_button_event(button, True)
+        yield
+        for k in range(1, n + 1):
+            io.add_mouse_pos_event(px + float(a.args["dx"]) * k / n, py + float(a.args["dy"]) * k / n)
+            yield
+        io.add_mouse_button_event(button, False)
+        yield
+        io.add_mouse_pos_event(-1.0, -1.0)
         yield
 
     def _do_camera(self, a):

@@ -47,6 +47,10 @@ class FrameClock:
             self.intervals.append(now - self._last)
         self._last = now
 
+    def pause(self) -> None:
+        """The loop slept for want of anything to do: that gap is not a frame interval."""
+        self._last = None
+
     def rendered(self, now: float | None = None) -> None:
         self.renders.append(time.perf_counter() if now is None else now)
 
@@ -74,51 +78,72 @@ class FrameClock:
         return {"fps": self.fps, "cpu_ms": stats(self.cpu_ms), "imgui_gl_submit_ms": stats(self.gl_submit_ms)}
 
 
-def draw(timers: dict, kind: str, renderer_name: str, clock: FrameClock, width: float) -> None:
-    """The chart (one line per pass and side) and a line of medians."""
-    from imgui_bundle import imgui, implot
+class Chart:
+    """The timings section; arrays and medians are rebuilt only when new samples arrived."""
 
-    imgui.push_text_wrap_pos(0.0)
-    imgui.text_unformatted(renderer_name)
-    imgui.text_disabled(f"timer: {kind}")
-    imgui.pop_text_wrap_pos()
-    cpu = median(clock.cpu_ms, 120)
-    imgui.text(f"UI {clock.fps:.1f} fps   renders {clock.renders_per_s:.1f}/s")
-    if cpu is not None:
-        imgui.same_line()
-        imgui.text(f"  CPU {cpu:.2f} ms")
-        if imgui.is_item_hovered():
-            imgui.set_tooltip("median CPU time per frame of Python and the UI outside GL work\n"
-                              "(events, reload poll, panel, camera; not rendering, not the imgui draw calls)")
-    any_samples = any(len(s) for t in timers.values() for s in t.samples.values())
-    if not any_samples:
-        imgui.text_disabled("no renders timed yet")
-        return
-    if implot.begin_plot("##passes", imgui.ImVec2(width, 170.0), implot.Flags_.no_mouse_text):
-        implot.setup_axes("render", "ms", implot.AxisFlags_.auto_fit, implot.AxisFlags_.auto_fit)
-        implot.setup_legend(implot.Location_.north_west, 0)
+    def __init__(self, refresh_s: float = 0.25):
+        self.refresh_s = refresh_s
+        self._version = None
+        self._series: list[tuple[str, str, str, np.ndarray, np.ndarray]] = []  # label, side, pass, xs, ys
+        self._lines: list[str] = []
+        self._cpu: float | None = None
+        self._cpu_at = -1.0
+
+    def _rebuild(self, timers: dict) -> None:
+        self._series, self._lines = [], []
         for side, timer in timers.items():
+            meds = []
             for name in ("depth", "shade", "tonemap"):
                 samples = timer.samples.get(name)
                 if not samples:
                     continue
                 ys = recent(samples)
-                xs = np.arange(len(ys), dtype=np.float64)
+                label = f"{name} {side}" if len(timers) > 1 else name
+                self._series.append((label, side, name, np.arange(len(ys), dtype=np.float64), ys))
+                meds.append((name, float(np.median(ys))))
+            if meds:
+                prefix = f"{side}: " if len(timers) > 1 else ""
+                total = sum(m for _, m in meds)
+                self._lines.append(prefix + "  ".join(f"{n} {m:.2f}" for n, m in meds) + f"  = {total:.2f} ms (median)")
+
+    def draw(self, timers: dict, kind: str, renderer_name: str, clock: FrameClock, width: float, version) -> None:
+        """The chart (one line per pass and side), medians, frame rate; ``version`` changes with new samples."""
+        from imgui_bundle import imgui, implot
+
+        key = (version, tuple(timers))
+        if key != self._version:
+            self._version = key
+            self._rebuild(timers)
+        now = time.perf_counter()
+        if now - self._cpu_at > self.refresh_s:
+            self._cpu_at = now
+            self._cpu = median(clock.cpu_ms, 120)
+        imgui.push_text_wrap_pos(0.0)
+        imgui.text_unformatted(renderer_name)
+        imgui.text_disabled(f"timer: {kind}")
+        imgui.pop_text_wrap_pos()
+        imgui.text(f"UI {clock.fps:.1f} fps   renders {clock.renders_per_s:.1f}/s")
+        if self._cpu is not None:
+            imgui.same_line()
+            imgui.text(f"  CPU {self._cpu:.2f} ms")
+            if imgui.is_item_hovered():
+                imgui.set_tooltip("median CPU time per frame of Python and the UI outside GL work\n"
+                                  "(events, reload poll, panel, camera; not rendering, not the imgui draw calls)")
+        if not self._series:
+            imgui.text_disabled("no renders timed yet")
+            return
+        if implot.begin_plot("##passes", imgui.ImVec2(width, 170.0), implot.Flags_.no_mouse_text):
+            implot.setup_axes("render", "ms", implot.AxisFlags_.auto_fit, implot.AxisFlags_.auto_fit)
+            implot.setup_legend(implot.Location_.north_west, 0)
+            for label, side, name, xs, ys in self._series:
                 spec = implot.Spec()
                 r, g, b = PASS_COLOURS.get(name, (0.8, 0.8, 0.8))
                 fade = 1.0 if side == "A" else 0.55
                 spec.line_color = imgui.ImVec4(r * fade, g * fade, b * fade, 1.0)
                 spec.line_weight = 1.5
-                implot.plot_line(f"{name} {side}" if len(timers) > 1 else name, xs, ys, spec)
-        implot.end_plot()
-    parts = []
-    for side, timer in timers.items():
-        meds = [(n, median(timer.samples[n])) for n in ("depth", "shade", "tonemap") if timer.samples.get(n)]
-        if meds:
-            total = sum(m for _, m in meds)
-            parts.append((side, meds, total))
-    for side, meds, total in parts:
-        prefix = f"{side}: " if len(timers) > 1 else ""
+                implot.plot_line(label, xs, ys, spec)
+            implot.end_plot()
         imgui.push_text_wrap_pos(0.0)
-        imgui.text_unformatted(prefix + "  ".join(f"{n} {m:.2f}" for n, m in meds) + f"  = {total:.2f} ms (median)")
+        for line in self._lines:
+            imgui.text_unformatted(line)
         imgui.pop_text_wrap_pos()

@@ -5,3 +5,4 @@ uniform float uDensity;             // N_mu, microdetails per unit of texture ar
 uniform float uDensityRandomization;// sigma of the per-cell log-normal density factor
 uniform float uMaxAnisotropy;       // longest over shortest footprint axis sampled
 uniform vec3 uF0;                   // Schlick reflectance at normal incidence
+uniform vec3 uDiffuse;              // Lambertian albedo under the glints (0: none)
