@@ -152,7 +152,7 @@ CORE: tuple[Param, ...] = (
           lo=-360.0, hi=360.0, unit="degrees"),
     Param("light.position", "vec3", (0.0, 0.0, 5.0), "point light: world position", lo=-1e6, hi=1e6),
     Param("light.intensity", "float", 3.0, "irradiance at normal incidence (directional) or intensity (point, per sr)",
-          lo=0.0, hi=1e6, scale="log", uniform="uLightIntensity"),
+          lo=1e-4, hi=1e6, scale="log", uniform="uLightIntensity"),
     Param("light.color", "rgb", (1.0, 1.0, 1.0), "light colour (linear)", lo=0.0, hi=1.0, uniform="uLightColor"),
     Param("probe.extent", "float", 1.0, "probe: texture-space width (in u) that the image width covers",
           lo=1e-7, hi=1e7, scale="log", unit="uv units"),

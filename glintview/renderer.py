@@ -154,12 +154,13 @@ class Renderer:
     def render(self, scene: Scene, camera: str | None = None, size: tuple[int, int] | None = None) -> None:
         """Draw all passes; the results stay in ``self.hdr`` (float) and ``self.ldr`` (8-bit sRGB)."""
         size = size or scene.size
-        self.resize(size)
         ctx = self.ctx
-        gpu = self._gpu_mesh(scene.mesh())
+        # programs first: a shader that fails to build must not cost the last picture
         shade = self.shading_program(scene.values["material.method"])
         depth = self.depth_program()
         tonemap = self.tonemap_program()
+        self.resize(size)
+        gpu = self._gpu_mesh(scene.mesh())
         uniforms = self.uniforms(scene, camera, size, gpu)
         for handle in (shade, depth):
             set_uniforms(handle.program, uniforms)

@@ -292,6 +292,8 @@ def dumps(scene: Scene, registry: Registry) -> str:
 def save(scene: Scene, registry: Registry, path: str | os.PathLike) -> None:
     """Write atomically: a crash or error never leaves a half-written file behind."""
     path = Path(path)
+    if not path.parent.is_dir():
+        raise BadInput(f"{path}: the folder {path.parent} does not exist")
     text = dumps(scene, registry)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:

@@ -38,6 +38,7 @@ class WallTimer:
     def __init__(self, ctx: moderngl.Context, history: int = 1000):
         self.ctx = ctx
         self.samples: dict[str, deque] = defaultdict(lambda: deque(maxlen=history))
+        self._skip_next = False
 
     @contextlib.contextmanager
     def section(self, name: str):
@@ -47,7 +48,12 @@ class WallTimer:
             yield
         finally:
             self.ctx.finish()
-            self.samples[name].append((time.perf_counter() - t0) * 1e3)
+            if not self._skip_next:
+                self.samples[name].append((time.perf_counter() - t0) * 1e3)
+
+    def frame_end(self) -> None:
+        """Call after a frame: the frame after a discard() is over and counts no longer."""
+        self._skip_next = False
 
     def collect(self, wait: bool = False) -> None:
         """Wall samples are complete when taken."""
@@ -57,7 +63,11 @@ class WallTimer:
         for s in self.samples.values():
             s.clear()
 
-    discard = clear  # nothing is in flight: after a recompile, clearing is all there is
+    def discard(self) -> None:
+        """clear(), and skip the passes of the next frame: on llvmpipe the first draw
+        after a (re)compile includes compiling the shader (measured 169 ms against 20)."""
+        self.clear()
+        self._skip_next = True
 
 
 class _Queries:
@@ -141,6 +151,9 @@ class GpuTimer:
         """clear(), and mark the next result of every pass unreliable (after a recompile)."""
         self.clear()
         self._skip.update(self._free)
+
+    def frame_end(self) -> None:
+        """GPU results are dropped per pass when they arrive: nothing to do."""
 
     def release(self) -> None:
         self.collect(wait=True)

@@ -85,6 +85,13 @@ def test_software_renders_coarse_while_dragging_and_refines_when_idle():
     assert r.decide(2.0, dirty=False, interacting=False, full_pixels=400_000) is None  # nothing changed
 
 
+def test_a_quick_change_renders_coarse_then_refines_at_once():
+    r = Refiner(software=True, idle_s=0.3)
+    r.note(1.0, 400_000, 200.0)
+    assert r.decide(5.0, dirty=True, interacting=False, full_pixels=400_000, quick=True) < 1.0
+    assert r.decide(5.0 + 0.05, dirty=False, interacting=False, full_pixels=400_000) == 1.0
+
+
 def test_hardware_renders_every_frame_at_full_resolution():
     r = Refiner(software=False)
     for t in range(3):
@@ -106,6 +113,14 @@ def test_divider_drag_math():
     assert compare.divider_at(50.0, rect) == 0.25
     assert compare.divider_at(-20.0, rect) == 0.0 and compare.divider_at(900.0, rect) == 1.0
     assert compare.near_divider(101.0, 50.0, rect, 0.5) and not compare.near_divider(140.0, 50.0, rect, 0.5)
+
+
+def test_split_labels_say_what_differs(model):
+    assert compare.labels(model) == ("A: zk16", "B: zk16")
+    model.set("material.zk16.swizzle", False, "B")
+    model.set("material.method", "smooth", "B")
+    a, b = compare.labels(model)
+    assert a == "A: zk16, swizzle on" and b == "B: smooth, swizzle off"
 
 
 # ---------------------------------------------------------------- legend

@@ -47,8 +47,7 @@ def test_position_inverts_value(cat, key, t):
 
 
 def test_log_range_from_zero_has_an_off_position(cat):
-    intensity = cat.registry["light.intensity"]
-    assert intensity.lo == 0.0 and intensity.scale == "log"
+    intensity = Param("light.power", "float", 1.0, "a log range that starts at zero", lo=0.0, hi=1e6, scale="log")
     assert sliders.value_at(intensity, 0.0) == 0.0
     assert sliders.position(intensity, 0.0) == 0.0
     assert sliders.value_at(intensity, 1e-6) > 0.0

@@ -71,6 +71,10 @@ def test_moving_a_slider_changes_the_uniform_and_the_image(tmp_path):
         {"do": "wait_idle"},
         {"do": "report", "path": "dragged.json"},
         {"do": "screenshot", "path": "dragged.png", "what": "scene"},
+        # an unlinked pair: the v axis alone (anisotropic roughness)
+        {"do": "drag", "key": "material.roughness", "axis": "v", "position": 0.9},
+        {"do": "wait_idle"},
+        {"do": "report", "path": "aniso.json"},
         # the function every slider calls, beyond the roughness: held below it, with a hint
         {"do": "slider", "key": "material.micro_roughness", "position": 0.99},
         {"do": "wait_frames", "n": 2},
@@ -85,6 +89,10 @@ def test_moving_a_slider_changes_the_uniform_and_the_image(tmp_path):
     assert dragged["uniforms"]["A"]["uDensity"] == pytest.approx(d1, rel=1e-6)  # the uniform the shader reads
     assert before["image"]["sha1"] != dragged["image"]["sha1"]
     assert np.abs(image(tmp_path / "before.png") - image(tmp_path / "dragged.png")).mean() > 1.0
+    aniso = json.loads((tmp_path / "aniso.json").read_text())
+    gu, gv = aniso["values"]["A"]["material.roughness"]
+    assert gu == before["values"]["A"]["material.roughness"][0] and gv > gu + 0.2
+    assert aniso["uniforms"]["A"]["uRoughness"] == pytest.approx([gu, gv], rel=1e-6)
     # micro roughness: kept below roughness, the hint shown, nothing crashed
     g, l = micro["values"]["A"]["material.roughness"], micro["values"]["A"]["material.micro_roughness"]
     assert all(b < a for a, b in zip(g, l))
@@ -138,6 +146,25 @@ def test_hot_reload_valid_broken_fixed(tmp_path):
     assert red.sum() > 50
 
 
+def test_a_shader_broken_at_start_shows_the_error_then_recovers(tmp_path):
+    shaders = tmp_path / "shaders"
+    shutil.copytree(REPO / "shaders", shaders)
+    api = (shaders / "lib" / "glint_api.glsl").read_text()
+    (shaders / "lib" / "glint_api.glsl").write_text("this is not glsl;\n" + api)
+    s = script(tmp_path, [
+        {"do": "wait_frames", "n": 3},
+        {"do": "report", "path": "broken.json"},
+        {"do": "edit", "file": "lib/glint_api.glsl", "text": api},
+        {"do": "wait_reload"},
+        {"do": "report", "path": "fixed.json"},
+    ])
+    ok(viewer(tmp_path, "fullscreen", "--shaders", shaders, "--script", s, "--screenshot", "window.png"))
+    broken, fixed = (json.loads((tmp_path / n).read_text()) for n in ("broken.json", "fixed.json"))
+    assert broken["image"] is None and ["shaders/lib/glint_api.glsl", 1] in broken["problems"][0]["locations"]
+    assert fixed["problems"] == [] and fixed["image"]["mean"] > 1.0
+    assert [r["ok"] for r in fixed["reloads"]] == [False, True] and fixed["reloads"][-1]["latency_s"] is not None
+
+
 def test_compare_split_and_presets_in_the_viewer(tmp_path):
     s = script(tmp_path, [
         {"do": "compare", "on": True, "divider": 0.5, "edit": "B"},
@@ -146,6 +173,8 @@ def test_compare_split_and_presets_in_the_viewer(tmp_path):
         {"do": "orbit", "dx": 30, "dy": -10},
         {"do": "wait_frames", "n": 2},
         {"do": "screenshot", "path": "split.png", "what": "scene"},
+        {"do": "drag_view", "dx": -90, "dy": 0, "at": [0.5, 0.5], "frames": 4},  # grab the divider
+        {"do": "report", "path": "divider.json"},
         {"do": "compare", "edit": "A"},
         {"do": "save_preset", "path": "look.toml"},
         {"do": "report", "path": "saved.json"},
@@ -163,6 +192,9 @@ def test_compare_split_and_presets_in_the_viewer(tmp_path):
 
     assert roughness_of_image(left) > 4 * roughness_of_image(right)  # A zk16: glints; B smooth: a smooth highlight
     assert right.mean() > 5  # and B is lit
+    divider = json.loads((tmp_path / "divider.json").read_text())
+    assert divider["divider"] == pytest.approx(0.25, abs=0.02)  # dragged a quarter of the viewport to the left
+    assert divider["camera"]["position"] == json.loads((tmp_path / "saved.json").read_text())["camera"]["position"]
     saved, loaded = (json.loads((tmp_path / n).read_text()) for n in ("saved.json", "loaded.json"))
     assert saved["values"]["A"]["material.density"] == 3e7
     assert loaded["values"]["A"] == saved["values"]["A"]

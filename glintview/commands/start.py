@@ -6,6 +6,7 @@ scene to ``out/glintview.png``, says where, and how to open the viewer.
 
 import importlib.util
 import os
+import sys
 from pathlib import Path
 
 from glintview.output import write_png
@@ -35,8 +36,12 @@ def run(args) -> int:
     has_viewer = importlib.util.find_spec("glintview.viewer") is not None
     if os.environ.get("DISPLAY") and has_viewer and not args.headless:
         from glintview.commands import view
+        from glintview.errors import WorkFailed
 
-        return view.run(view.defaults(scene_name))
+        try:
+            return view.run(view.defaults(scene_name))
+        except WorkFailed as e:  # a DISPLAY that no window opens on: fall back to headless
+            print(f"glintview: the viewer could not open ({e}); rendering headless instead", file=sys.stderr)
     out = Path(args.output)
     out.parent.mkdir(parents=True, exist_ok=True)
     with Session() as s:

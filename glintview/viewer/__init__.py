@@ -1,6 +1,7 @@
 """The look-development viewer (``glintview view``): one module per concept.
 
 * ``app``: the window and main loop (all GL work on that thread)
+* ``backend``: imgui-bundle's glfw backend with cached window sizes and an event count
 * ``options``: the options, and the checks made before a window opens
 * ``model``: the scene and the A/B values; constraints (alpha_l < alpha_g) become hints
 * ``orbit``: the free orbit camera (orbit, pan, zoom), from and to scene cameras

@@ -186,9 +186,8 @@ class Viewer:
             seen = news
             t0 = time.perf_counter()
             if reloaded:
-                if self.timer_kind.startswith("gpu"):
-                    for t in self.timers.values():
-                        t.discard()  # the first query after a compile is unreliable (PLATFORM.md)
+                for t in self.timers.values():
+                    t.discard()  # the first frame after a compile is unreliable on any timer (PLATFORM.md)
             else:
                 t0 -= poll_s  # an ordinary poll (a few stat calls) is the viewer's own CPU time
             self.backend.process_inputs()
@@ -205,7 +204,8 @@ class Viewer:
             dirty = self._key != self._rendered_key
             full_pixels = self._viewport_px[0] * self._viewport_px[1]
             cpu_s = time.perf_counter() - t0
-            scale = self.refiner.decide(now, dirty, interacting, full_pixels)
+            # a reload's first image comes at the drag resolution (fast), refined right after
+            scale = self.refiner.decide(now, dirty, interacting, full_pixels, quick=reloaded)
             rendered = scale is not None and self._render(scale)
             self.presenter.ensure_composite(fb)
             self.presenter.compose((0, 0, *self._viewport_px))
@@ -216,13 +216,15 @@ class Viewer:
             glfw.swap_buffers(self.window)
             t3 = time.perf_counter()
             if rendered:
-                self.reloader.presented()
+                self.reloader.presented(refined=not self.refiner.coarse)
                 self.clock.rendered()
             err = self.ctx.error
             if err != "GL_NO_ERROR":
                 self.gl_warning = f"GL error {err} at frame {self.frame} (reported, not fatal)"
             for t in self.timers.values():
                 t.collect()
+                if rendered:
+                    t.frame_end()
             cpu_s += time.perf_counter() - t3  # bookkeeping after the GL work of the frame
             self.clock.cpu_ms.append(cpu_s * 1e3)
             self._write_screenshots()
@@ -288,8 +290,14 @@ class Viewer:
             imgui.set_mouse_cursor(imgui.MouseCursor_.resize_ew)
         if not io.want_capture_keyboard and imgui.is_key_pressed(imgui.Key.r, False):
             self.reset_camera()
+        if not self.presenter.has_image:
+            text = "no image: see the shader error in the panel" if self.reloader.problems() else "rendering..."
+            size = imgui.calc_text_size(text)
+            imgui.get_background_draw_list().add_text(
+                imgui.ImVec2(x + (w - size.x) / 2, y + (h - size.y) / 2),
+                imgui.get_color_u32(imgui.ImVec4(0.8, 0.8, 0.8, 1.0)), text)
         if m.compare:
-            labels = tuple(f"{s}: {m.get('material.method', s)}" for s in SIDES)
+            labels = compare.labels(m)
             compare.draw_overlay(imgui.get_background_draw_list(), rect, m.divider, labels,
                                  hot or (self._drag is not None and self._drag[0] == "divider"))
         return self._drag is not None or bool(wheel)
@@ -474,6 +482,7 @@ class Viewer:
             "render_error": self.render_error,
             "gl_warning": self.gl_warning,
             "reloads": [{"program": e.program, "ok": e.ok, "compile_s": e.compile_s, "latency_s": e.latency_s,
+                         "refined_s": e.refined_s,
                          "detect_s": None if e.saved is None or e.detected is None else e.detected - e.saved,
                          "error": e.error} for e in self.reloader.events],
             "image": None if image is None else {

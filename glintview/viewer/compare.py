@@ -48,6 +48,30 @@ def divider_at(mouse_x: float, rect) -> float:
     return min(1.0, max(0.0, (mouse_x - x) / max(w, 1.0)))
 
 
+def labels(model, most: int = 2) -> tuple[str, str]:
+    """``A: zk16`` / ``B: zk16, swizzle false``: each side's method and what B changes from A."""
+    a, b = model.values[0], model.values[1]
+    differ = [k for k in a if k != "material.method" and a[k] != b[k]]
+
+    def short(v):
+        if isinstance(v, bool):
+            return "on" if v else "off"
+        if isinstance(v, float):
+            return f"{v:.3g}"
+        if isinstance(v, tuple):
+            return "[" + ", ".join(short(x) for x in v) + "]"
+        return str(v)
+
+    def text(side, values):
+        parts = [f"{side}: {values['material.method']}"]
+        parts += [f"{k.rsplit('.', 1)[-1].replace('_', ' ')} {short(values[k])}" for k in differ[:most]]
+        if len(differ) > most:
+            parts.append("...")
+        return ", ".join(parts)
+
+    return text("A", a), text("B", b)
+
+
 def draw_overlay(draw_list, rect, divider: float, labels: tuple[str, str], hot: bool) -> None:
     """The divider line with its grip, and a label in each half."""
     from imgui_bundle import imgui

@@ -32,7 +32,7 @@ class Panel:
         self.shot_path = f"out/{viewer.model.scene.name}-shot.png"
         self.message: tuple[str, bool] | None = None  # (text, ok)
         self._force_open: set[str] = set()
-        self.hovered = False
+        self._scene_seen = viewer.model.scene
         self._labels_px: float | None = None
         self.chart = timings.Chart()
         self._sections_key = None
@@ -96,9 +96,11 @@ class Panel:
         self._compare_banner()
         m = self.v.model
         values = m.values[m.editing]
+        if m.scene is not self._scene_seen:  # a preset was loaded: pairs link by their new values
+            self._scene_seen = m.scene
+            self.widgets.linked.clear()
+            self._sections_key = None
         for section in self._sections_for(values):
-            if section.key.startswith("material.") and not section.params:
-                continue
             if self._header(section.title):
                 self._section(section)
         if self._header("Compare A/B", False):
@@ -112,7 +114,6 @@ class Panel:
             version = (self.v.render_count, sum(len(d) for t in shown.values() for d in t.samples.values()))
             self.chart.draw(shown, self.v.timer_kind, self.v.renderer_name, self.v.clock,
                             imgui.get_content_region_avail().x, version)
-        self.hovered = imgui.is_window_hovered(imgui.HoveredFlags_.child_windows)
         imgui.end()
 
     # ------------------------------------------------------------ parts
@@ -128,7 +129,7 @@ class Panel:
         self._wrapped(refiner.status(), HINT if refiner.coarse else None)
         iw, ih = v.internal_size
         methods = " | ".join(f"{SIDES[i]}: {v.model.get('material.method', i)}" for i in range(2 if v.model.compare else 1))
-        imgui.text_disabled(f"image {iw}x{ih}   {methods}")
+        imgui.text_disabled(f"image {iw}x{ih}   {methods}" if v.presenter.has_image else f"no image yet   {methods}")
         imgui.separator()
 
     def _problems(self) -> None:
@@ -140,7 +141,10 @@ class Panel:
             self._wrapped(v.gl_warning, HINT)
         if not problems:
             return
-        self._wrapped("Shader error: the last good image stays on screen until it is fixed", BAD)
+        if v.presenter.has_image:
+            self._wrapped("Shader error: the last good image stays on screen until it is fixed", BAD)
+        else:
+            self._wrapped("Shader error: no image until it is fixed (save the file to try again)", BAD)
         for p in problems:
             if p.first_location:
                 imgui.text_colored(BAD, p.first_location)
@@ -283,7 +287,8 @@ class Panel:
             imgui.text(f"{label(h)}  (v{h.generation})")
         ev = v.reloader.last_latency()
         if ev is not None:
-            imgui.text(f"last reload: {ev.latency_s * 1000:.0f} ms from save to image")
+            refined = f", {ev.refined_s * 1000:.0f} ms refined" if ev.refined_s and ev.refined_s != ev.latency_s else ""
+            imgui.text(f"last reload: {ev.latency_s * 1000:.0f} ms from save to image{refined}")
             imgui.text_disabled(f"(rebuild {ev.compile_s * 1000:.0f} ms, {ev.program})")
         else:
             imgui.text_disabled("save any shader file to reload it")

@@ -13,10 +13,12 @@ from __future__ import annotations
 
 import math
 
+QUICK_S = 0.03  # after a quick (coarse) image, refine this soon
+
 
 class Refiner:
     def __init__(self, software: bool, full_scale: float = 1.0, budget_ms: float = 40.0, idle_s: float = 0.3,
-                 min_scale: float = 0.2, continuous: bool | None = None):
+                 min_scale: float = 0.125, continuous: bool | None = None):
         self.software = software
         self.full_scale = full_scale
         self.budget_ms = budget_ms
@@ -28,14 +30,18 @@ class Refiner:
         self._ms_per_pixel: float | None = None
         self._last_activity = -math.inf
 
-    def decide(self, now: float, dirty: bool, interacting: bool, full_pixels: int) -> float | None:
+    def decide(self, now: float, dirty: bool, interacting: bool, full_pixels: int, quick: bool = False) -> float | None:
         """The internal scale to render this frame at, or None for no render.
 
         ``interacting``: the user is dragging or scrolling this frame; input
-        counts as busy for ``idle_s`` after the last such frame.
+        counts as busy for ``idle_s`` after the last such frame. ``quick``: a
+        change with no hand on the controls (a shader reload): a fast coarse
+        image now, refined a moment (``QUICK_S``) later.
         """
         if interacting:
             self._last_activity = now
+        elif quick:
+            self._last_activity = max(self._last_activity, now - self.idle_s + QUICK_S)
         busy = now - self._last_activity < self.idle_s
         if dirty or self.continuous:
             if self.software and busy:

@@ -56,6 +56,7 @@ class ReloadEvent:
     compile_s: float  # the poll that rebuilt it, compile and link included
     saved: float | None  # mtime of the newest file of the program (the save), time.time() clock
     latency_s: float | None = None  # save to the first image presented with the new program
+    refined_s: float | None = None  # save to the first full-resolution image with it
     error: str | None = None
     detected: float | None = None  # time.time() when the poll that saw the change began
 
@@ -76,6 +77,7 @@ def _stamp(path: Path):
 
 
 def _newest_mtime(files) -> float | None:
+    """The newest modification time of ``files`` (paths), time.time() clock."""
     times = [s[0] for s in (_stamp(p) for p in files) if s is not None]
     return max(times) / 1e9 if times else None
 
@@ -92,6 +94,7 @@ class Reloader:
         self.interval = interval
         self.events: deque[ReloadEvent] = deque(maxlen=50)
         self._failed: dict[str, _Failed] = {}
+        self._retry: dict[str, tuple[float, float | None]] = {}  # key -> (detected, saved) of a change to retry on
         self._awaiting: list[ReloadEvent] = []
         self.generation = 0  # bumps when the image must be rendered again (a rebuild, a failure to retry)
         self.news = 0  # bumps on every rebuild, good or bad (the panel has something new to show)
@@ -117,18 +120,23 @@ class Reloader:
         for key, failed in list(self._failed.items()):
             if any(_stamp(p) != s for p, s in failed.stamps.items()):
                 del self._failed[key]  # a file it named changed: the next ensure() tries again
+                self._retry[key] = (started, _newest_mtime(failed.stamps))
+                self.news += 1
                 changed = True
         if changed:
             self.generation += 1
         return changed
 
-    def presented(self) -> None:
-        """A frame rendered after the pending rebuilds is on screen: their latency is known."""
+    def presented(self, refined: bool = True) -> None:
+        """A frame rendered after the pending rebuilds is on screen (``refined``: at full resolution)."""
         now = time.time()
         for ev in self._awaiting:
-            if ev.saved is not None:
+            if ev.saved is not None and ev.latency_s is None:
                 ev.latency_s = now - ev.saved
-        self._awaiting.clear()
+            if ev.saved is not None and refined:
+                ev.refined_s = now - ev.saved
+        if refined:
+            self._awaiting.clear()
 
     def ensure(self, key: str, build):
         """``build()`` (a library.program call) unless it failed before and nothing changed since.
@@ -137,13 +145,22 @@ class Reloader:
         """
         if key in self._failed:
             return None
+        retry = self._retry.pop(key, None)
+        t0 = time.perf_counter()
         try:
-            return build()
+            handle = build()
         except (ShaderError, BadInput) as e:
             files = getattr(e, "files", frozenset()) or frozenset(self.library.root.rglob("*"))
             self._failed[key] = _Failed(str(e), {p: _stamp(p) for p in files})
-            self.events.append(ReloadEvent(time.time(), key, False, 0.0, None, error=str(e)))
+            saved = retry[1] if retry else None
+            self.events.append(ReloadEvent(time.time(), key, False, time.perf_counter() - t0, saved, error=str(e),
+                                           detected=retry[0] if retry else None))
             return None
+        if retry is not None:  # it builds now: a reload like any other, timed to its image
+            ev = ReloadEvent(time.time(), key, True, time.perf_counter() - t0, retry[1], detected=retry[0])
+            self.events.append(ev)
+            self._awaiting.append(ev)
+        return handle
 
     # ------------------------------------------------------------ reading
     def problems(self) -> list[Problem]:

@@ -226,7 +226,7 @@ class Runner:
         p = v.registry.get(key, a.where(self.where))
         axis = {"u": 0, "v": 1}.get(a.args.get("axis"))
         if axis is not None:
-            v.panel.widgets.linked[p.key] = False
+            v.panel.widgets.linked[(v.model.editing, p.key)] = False
         v.panel.open_section_of(p.key)
         v.panel.widgets.reveal = p.key
         for _ in range(3):  # open, lay out, scroll into view

@@ -38,7 +38,7 @@ class ParamWidgets:
     def __init__(self, model, label_width: float = 118.0):
         self.model = model
         self.label_width = label_width
-        self.linked: dict[str, bool] = {}
+        self.linked: dict[tuple[int, str], bool] = {}  # (side, key) -> one slider for both axes
         self.rects: dict[str, tuple[float, float, float, float, int]] = {}  # name -> x0, y0, x1, y1, frame
         self.refused: dict[str, str] = {}  # key -> why the last typed value was refused
         self.reveal: str | None = None  # scroll this key's widget into view (scripts)
@@ -160,13 +160,14 @@ class ParamWidgets:
 
     def _pair(self, p: Param, value, side) -> None:
         """A [u, v] pair: linked (one slider for both axes) or unlinked (one per axis)."""
-        linked = self.linked.setdefault(p.key, value[0] == value[1])
+        link_key = (self.model.side(side), p.key)
+        linked = self.linked.setdefault(link_key, value[0] == value[1])
         self._label(p)
         changed, linked = imgui.checkbox("link u, v", linked)
         if imgui.is_item_hovered():
             imgui.set_tooltip("linked: one slider sets both axes (isotropic); unlinked: u and v apart (anisotropic)")
         if changed:
-            self.linked[p.key] = linked
+            self.linked[link_key] = linked
             if linked and value[0] != value[1]:
                 self.model.set(p.key, (value[0], value[0]), side)
                 value = self.model.get(p.key, side)
