@@ -9,6 +9,7 @@ run: $(READY) ; $(PY) -m glintview start
 test: $(READY) ; $(PY) -m pytest -q
 check: $(READY) ; $(PY) -m glintview check
 bench: $(READY) ; $(PY) -m glintview bench $(BENCH_ARGS)
+chart: $(READY) ; $(PY) -m glintview study -o docs/study
 clean: ; rm -rf $(VENV) out build dist
 
 $(READY): pyproject.toml

@@ -54,6 +54,7 @@ def window(width: int, height: int, title: str = "glintview", visible: bool = Tr
     """
     import glfw
 
+    glfw.ERROR_REPORTING = "ignore"  # failures are reported as WorkFailed below, not as Python warnings
     if not glfw.init():
         raise WorkFailed("cannot initialise glfw: is there a display (DISPLAY, or xvfb-run)?")
     glfw.window_hint(glfw.CONTEXT_VERSION_MAJOR, GL_REQUIRE // 100)

@@ -10,6 +10,7 @@ module; a glint method declares its own switches in its GLSL file
 
 from __future__ import annotations
 
+import difflib
 import math
 from dataclasses import dataclass, field
 from types import MappingProxyType
@@ -183,10 +184,15 @@ class Registry:
 
     def get(self, key: str, where: str) -> Param:
         if key not in self._params:
-            near = [k for k in self._params if k.rsplit(".", 1)[-1] == key.rsplit(".", 1)[-1]]
-            hint = f"; did you mean {near[0]}?" if near else ""
-            raise BadInput(f"{where}: {key}: unknown key{hint}")
+            raise BadInput(f"{where}: {key}: unknown key{self._hint(key)}")
         return self._params[key]
+
+    def _hint(self, key: str) -> str:
+        if key == "render.size":
+            return " for --set; the image size is --size WIDTHxHEIGHT (or render.size in a scene file)"
+        same_leaf = [k for k in self._params if k.rsplit(".", 1)[-1] == key.rsplit(".", 1)[-1]]
+        near = same_leaf or difflib.get_close_matches(key, list(self._params), n=1, cutoff=0.75)
+        return f"; did you mean {near[0]}?" if near else ""
 
     def defaults(self) -> "Values":
         return Values({p.key: p.default for p in self})

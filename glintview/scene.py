@@ -25,6 +25,7 @@ from pathlib import Path
 from typing import Mapping
 
 from glintview import geometry
+from glintview.output import current_umask
 from glintview.errors import BadInput
 from glintview.params import Registry, Values, check_constraints
 
@@ -55,12 +56,16 @@ class Scene:
     is_probe: bool = False
     registry: Registry | None = field(default=None, compare=False, repr=False)
 
-    def with_values(self, changes: Mapping[str, object]) -> "Scene":
-        """A copy with parameters changed; values are validated and normalised by their declaration."""
+    def with_values(self, changes: Mapping[str, object], where: str | None = None) -> "Scene":
+        """A copy with parameters changed; values are validated and normalised by their declaration.
+
+        ``where`` names the source of the changes in error messages (default: the scene).
+        """
+        where = where or self.label
         if self.registry is not None:
-            changes = {k: self.registry.get(k, self.label).parse(v, self.label) for k, v in changes.items()}
+            changes = {k: self.registry.get(k, where).parse(v, where) for k, v in changes.items()}
         values = self.values.replace(changes)
-        check_constraints(values, self.label)
+        check_constraints(values, where)
         s = replace(self, values=values)
         return _with_probe(s) if self.is_probe else s
 
@@ -111,6 +116,8 @@ def parse(data: dict, registry: Registry, where: str, path: Path | None = None) 
     is_probe = "probe" in data
     if is_probe and "geometry" in data:
         raise BadInput(f"{where}: geometry: a probe scene makes its own plane; remove [geometry] or [probe]")
+    if not is_probe and "geometry" not in data:
+        raise BadInput(f"{where}: a scene needs a [geometry] table (generator = ...) or a [probe] table")
     geo = _table(data, "geometry", where)
     for key in geo:
         if key not in ("generator", "args"):
@@ -301,6 +308,7 @@ def save(scene: Scene, registry: Registry, path: str | os.PathLike) -> None:
             f.write(text)
             f.flush()
             os.fsync(f.fileno())
+        os.chmod(tmp, 0o666 & ~current_umask())
         os.replace(tmp, path)
     except BaseException:
         try:

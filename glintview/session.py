@@ -47,7 +47,8 @@ class Session:
         for text in assignments:
             key, value = self.registry.parse_assignment(text)
             changes[key] = value
-        return scene.with_values(changes) if changes else scene
+        where = f"{scene.label} with {' '.join('--set ' + a for a in assignments)}" if assignments else None
+        return scene.with_values(changes, where) if changes else scene
 
     def close(self) -> None:
         self.renderer.release()

@@ -29,6 +29,7 @@ from __future__ import annotations
 import datetime as _dt
 import json
 import math
+import os
 import statistics
 import subprocess
 import sys
@@ -45,6 +46,7 @@ from glintview.probe import REPEAT_SHIFT, default_sweep, ndf_ratio, repeats_for
 
 DENSITY_RANDOMIZATION = 0.5  # sigma of the log-normal density of the "with density randomisation" point
 COST_TILTS = (0.0, 75.0)
+MID_TRANSITION = 2.0 ** -0.5  # extent factor that puts the probe's level of detail mid-way between two levels
 COUNT_TARGETS = (0.01, 0.0316, 0.1, 0.316, 1.0, 3.16, 10.0, 31.6, 100.0, 316.0, 1e3, 3.16e3, 1e4)
 OFFSETS = (0.0, 1.0, 10.0, 100.0, 1e3, 1e4, 1e5)
 FLICKER_CONFIGS = (
@@ -118,8 +120,8 @@ def study_points(catalog) -> list[StudyPoint]:
 class Settings:
     size: int = 128  # accuracy and stability images (pixels square)
     cost_size: int = 256
-    cost_rounds: int = 7  # interleaved rounds ...
-    cost_frames: int = 3  # ... of this many frames per point
+    cost_rounds: int = 12  # interleaved rounds (two halves: the repeatability) ...
+    cost_frames: int = 2  # ... of this many frames per point
     target_se: float = 0.004  # standard error of the bias per sweep point
     transition_octaves: float = 2.0
     transition_per_octave: int = 16
@@ -260,22 +262,82 @@ def _shade_ms(timer) -> float | None:
 
 
 COST_EXTENT = 2.0 ** 0.5  # cost probe: log2(footprint) mid-way between two levels at 256 px (see measure_costs)
+PARALLEL_MIN = 1.6  # a frame whose CPU time is below 1.6 x its wall time ran without all its threads in parallel
+MIN_PARALLEL_PAIRS = 8  # pairs of parallel frames a point needs, or it is measured from all frames and flagged
+COST_MAX_ROUNDS_FACTOR = 3  # extra rounds (up to 3x the planned) to wait for parallel frames
+
+
+class CostTimer:
+    """Wall time of each pass between two ``ctx.finish()`` (timing.WallTimer's rule, and its label), and the
+    process CPU time over the same bracket, which on a software renderer includes its worker threads.
+
+    CPU time over wall time is the parallelism the frame had: on a shared
+    machine a frame during which other processes held cores runs with fewer
+    threads at once, and its wall time measures the load, not the method.
+    """
+
+    def __init__(self, ctx):
+        from glintview.timing import WALL
+
+        self.ctx = ctx
+        self.kind = WALL
+        self.samples: dict[str, list[float]] = {}
+        self.cpu: dict[str, list[float]] = {}
+
+    def section(self, name: str):
+        import contextlib
+
+        @contextlib.contextmanager
+        def bracket():
+            self.ctx.finish()
+            t0, c0 = time.perf_counter(), time.process_time()
+            try:
+                yield
+            finally:
+                self.ctx.finish()
+                self.samples.setdefault(name, []).append((time.perf_counter() - t0) * 1e3)
+                self.cpu.setdefault(name, []).append((time.process_time() - c0) * 1e3)
+
+        return bracket()
+
+    def last(self, name: str) -> tuple[float, float] | None:
+        w, c = self.samples.get(name), self.cpu.get(name)
+        return (w[-1], c[-1]) if w and c else None
+
+
+def _software(ctx) -> bool:
+    from glintview.context import info
+
+    return info(ctx).is_software
 
 
 def measure_costs(session, base, points: Sequence[StudyPoint], settings: Settings,
                   progress: Progress | None = None, smooth_key: str = "smooth") -> tuple[dict, str]:
     """Shading-pass ms and ratio to the smooth pass per point and tilt; and the timer's kind.
 
-    The probe's extent is COST_EXTENT times the probe's, so the level of
-    detail sits mid-way between two levels (t = 1/2): at a whole level zk16
-    evaluates one level only and costs about half, a case of measure zero in
-    a real scene. Drift (other processes, clocks) is cancelled by
-    interleaving: every frame of a point follows a frame of the smooth pass,
-    and points are visited in a rotated, alternately reversed order each
-    round. The ratio is the median of all the point's frames over the median
-    of all the smooth frames at that tilt (the smooth pass, about 1 ms, is too
-    short for the ratio of single batches to be steady; their spread is kept
-    as ``batch_ratio_iqr``).
+    * The probe's extent is COST_EXTENT times the probe's, so the level of
+      detail sits mid-way between two levels (t = 1/2): at a whole level zk16
+      evaluates one level only and costs about half, a case of measure zero
+      in a real scene.
+    * Interleaving: every frame of a point follows a frame of the smooth
+      pass, and points are visited in a rotated, alternately reversed order
+      each round, so slow drift cancels.
+    * Contention (software renderer): other processes on a shared machine
+      take cores for seconds at a time; a frame then runs with fewer of the
+      renderer's threads at once, and its wall time measures the load (we saw
+      the ratio of zk16 to smooth move from 19 to 25 with it). Each frame's
+      parallelism is its process CPU time over its wall time; a pair (smooth
+      frame, point frame) counts when both ran with parallelism of at least
+      PARALLEL_MIN. Rounds go on beyond the planned ones (up to
+      COST_MAX_ROUNDS_FACTOR times as many, for the points still short)
+      until every point has MIN_PARALLEL_PAIRS such pairs; a point that
+      never gets them is measured from all its pairs and flagged
+      ``contended`` (its wall time then includes other processes' load).
+    * The figure is the median wall ms of the counted frames, the ratio that
+      over the median of the counted smooth frames (the smooth pass, about 1
+      ms, is too short for single batches' ratios to be steady; their spread
+      is ``batch_ratio_iqr``). ``half_ratios`` repeats the ratio from each
+      half of the rounds: how far the run repeats itself.
     """
     from glintview.timing import timer_for
 
@@ -283,14 +345,22 @@ def measure_costs(session, base, points: Sequence[StudyPoint], settings: Setting
         raise WorkFailed("the study needs the smooth method (shaders/glints/smooth.glsl) as its cost reference")
     renderer = session.renderer
     saved = renderer.timer
-    timer = timer_for(session.ctx)
+    software = _software(session.ctx)
+    timer = CostTimer(session.ctx) if software else timer_for(session.ctx)
     renderer.timer = timer
     size = (settings.cost_size, settings.cost_size)
     out: dict[str, dict] = {p.key: {} for p in points}
+    parallel_possible = software and (os.cpu_count() or 1) > 1
 
-    def frame(scene) -> float | None:
+    def frame(scene) -> tuple[float, float] | None:
         renderer.render(scene, None, size)
-        return _shade_ms(timer)
+        if isinstance(timer, CostTimer):
+            return timer.last("shade")
+        ms = _shade_ms(timer)
+        return (ms, math.nan) if ms is not None else None
+
+    def parallel(f) -> bool:
+        return parallel_possible and math.isfinite(f[1]) and f[1] >= PARALLEL_MIN * f[0]
 
     try:
         for tilt in COST_TILTS:
@@ -300,39 +370,71 @@ def measure_costs(session, base, points: Sequence[StudyPoint], settings: Setting
             for sc in scenes.values():  # compile and warm every program and cache
                 frame(sc)
                 frame(sc)
-            samples: dict[str, list[float]] = {p.key: [] for p in points}
-            ratios: dict[str, list[float]] = {p.key: [] for p in points}
+            pairs: dict[str, list[tuple]] = {p.key: [] for p in points}  # (round, smooth frame, point frame)
             smooth = scenes[smooth_key]
             order = [p.key for p in points if p.key != smooth_key]
-            for r in range(settings.cost_rounds):
+            def good(key):
+                return [q for q in pairs[key] if parallel(q[1]) and parallel(q[2])]
+
+            r = 0
+            while r < settings.cost_rounds or (
+                    parallel_possible and r < COST_MAX_ROUNDS_FACTOR * settings.cost_rounds
+                    and any(len(good(key)) < MIN_PARALLEL_PAIRS for key in order)):
+                # beyond the planned rounds only while some point lacks parallel frames
                 k = r % len(order) if order else 0
                 seq = order[k:] + order[:k]
                 if r % 2:
                     seq.reverse()
                 for key in seq:
-                    ref, mine = [], []
+                    if r >= settings.cost_rounds and len(good(key)) >= MIN_PARALLEL_PAIRS:
+                        continue
                     for _ in range(settings.cost_frames):
                         a, b = frame(smooth), frame(scenes[key])
                         if a is not None and b is not None:
-                            ref.append(a)
-                            mine.append(b)
-                    if ref:
-                        samples[smooth_key] += ref
-                        samples[key] += mine
-                        ratios[key].append(statistics.median(mine) / statistics.median(ref))
-                        ratios[smooth_key].append(1.0)
-                    if progress:
+                            pairs[key].append((r, a, b))
+                    if progress and r < settings.cost_rounds:
                         progress.step("cost", f"tilt {tilt:g}")
-            ref_ms = statistics.median(samples[smooth_key]) if samples[smooth_key] else math.nan
-            for key, s in samples.items():
-                rs = ratios[key]
-                ms = statistics.median(s) if s else math.nan
+                r += 1
+            rounds_run = r
+            counted = {}
+            for key in order:
+                g = good(key)
+                counted[key] = (g, False) if len(g) >= MIN_PARALLEL_PAIRS else (pairs[key], parallel_possible)
+            ref_frames = [q[1][0] for key in order for q in counted[key][0]]
+            ref_ms = statistics.median(ref_frames) if ref_frames else math.nan
+            all_pairs = [q for key in order for q in pairs[key]]
+            for key in order:
+                use, contended = counted[key]
+                ms = statistics.median([q[2][0] for q in use]) if use else math.nan
+                ref = statistics.median([q[1][0] for q in use]) if contended and use else ref_ms
+                halves = []
+                for h in (0, 1):
+                    part = [q for q in use if int(2 * q[0] >= rounds_run) == h]
+                    halves.append(statistics.median([q[2][0] for q in part]) / statistics.median([q[1][0] for q in part])
+                                  if part else math.nan)
+                batch = {}
+                for q in use:
+                    batch.setdefault(q[0], []).append(q[2][0] / q[1][0])
+                br = [statistics.median(v) for v in batch.values()]
                 out[key][f"tilt{tilt:g}"] = {
-                    "ratio": ms / ref_ms if key != smooth_key else 1.0,
-                    "batch_ratio_iqr": [float(x) for x in np.percentile(rs, [25, 75])] if rs else [math.nan, math.nan],
-                    "ms": ms, "ms_iqr": [float(x) for x in np.percentile(s, [25, 75])] if s else [math.nan, math.nan],
-                    "smooth_ms": ref_ms, "samples": len(s), "changes": tilt_changes,
+                    "ratio": ms / ref if ref > 0 else math.nan, "ms": ms, "smooth_ms": ref,
+                    "frames": len(pairs[key]), "frames_counted": len(use), "contended": contended,
+                    "rounds": rounds_run,
+                    "half_ratios": halves,
+                    "batch_ratio_iqr": [float(x) for x in np.percentile(br, [25, 75])] if br else [math.nan] * 2,
+                    "median_ms_all_frames": statistics.median([q[2][0] for q in pairs[key]]) if pairs[key] else math.nan,
+                    "parallelism": (statistics.median([q[2][1] / q[2][0] for q in pairs[key]])
+                                    if pairs[key] and parallel_possible else math.nan),
+                    "changes": tilt_changes,
                 }
+            n_all = len(all_pairs)
+            n_good = sum(len(counted[k][0]) for k in order if not counted[k][1])
+            out[smooth_key][f"tilt{tilt:g}"] = {
+                "ratio": 1.0, "ms": ref_ms, "smooth_ms": ref_ms, "frames": n_all, "frames_counted": n_good,
+                "contended": any(counted[k][1] for k in order), "half_ratios": [1.0, 1.0],
+                "batch_ratio_iqr": [1.0, 1.0], "changes": tilt_changes,
+                "median_ms_all_frames": statistics.median([q[1][0] for q in all_pairs]) if all_pairs else math.nan,
+            }
     finally:
         renderer.timer = saved
     return out, timer.kind
@@ -387,6 +489,14 @@ def measure_point_figures(session, base, point: StudyPoint, settings: Settings, 
         for c in count_sweep(v, size, settings.quick):
             result["counts"].append(measure_probe(session, scene.with_values(c), size, settings.target_se, "count", c))
             tick("counts")
+        # the same counts mid-way between two levels (t = 1/2), where the level handling matters
+        mid = scene.with_values({"probe.extent": v["probe.extent"] * MID_TRANSITION})
+        result["counts_mid"] = []
+        for c in count_sweep(mid.values, size, settings.quick):
+            c = {"probe.extent": mid.values["probe.extent"], **c}
+            result["counts_mid"].append(measure_probe(session, scene.with_values(c), size, settings.target_se,
+                                                      "count", c))
+            tick("counts")
         result["offsets"] = []
         for c in offset_sweep(settings.quick):
             result["offsets"].append(measure_probe(session, scene.with_values(c), size, settings.target_se, "offset", c))
@@ -398,12 +508,19 @@ def _units(points, settings: Settings, base_values) -> int:
     n_acc = len(accuracy_sweep(base_values, settings.size, settings.quick))
     n_tr = int(round(settings.transition_octaves * settings.transition_per_octave)) + 1
     per = n_acc + n_tr + len(FLICKER_CONFIGS) + 1
-    n4 = len(count_sweep(base_values, settings.size, settings.quick)) + len(offset_sweep(settings.quick))
+    n4 = 2 * len(count_sweep(base_values, settings.size, settings.quick)) + len(offset_sweep(settings.quick))
     total = sum(per + (n4 if p.key in CHART4_KEYS else 0) for p in points)
     return total + len(COST_TILTS) * settings.cost_rounds * max(0, len(points) - 1)
 
 
 # --------------------------------------------------------------------- the study
+def _loadavg() -> list[float] | None:
+    try:
+        return [round(x, 2) for x in os.getloadavg()]
+    except (OSError, AttributeError):
+        return None
+
+
 def _git() -> dict:
     root = Path(__file__).resolve().parent.parent
     try:
@@ -447,7 +564,9 @@ def run_study(session, out_dir: str | Path, settings: Settings = Settings(), com
             figs = measure_point_figures(session, base, p, settings, p.key in CHART4_KEYS, progress)
             data["points"].append({"key": p.key, "label": p.label, "group": p.group, "changes": dict(p.changes),
                                    "note": p.note, "fixed_density": p.fixed_density, **figs})
+        load_before = _loadavg()
         costs, kind = measure_costs(session, base, points, settings, progress)
+        data["load_average"] = {"before_cost": load_before, "after_cost": _loadavg(), "cpus": os.cpu_count()}
     finally:
         progress.close()
     data["timer"] = kind
@@ -481,6 +600,32 @@ def _jsonable(x):
     return str(x)
 
 
+def _from_json(x):
+    if isinstance(x, dict):
+        return {k: _from_json(v) for k, v in x.items()}
+    if isinstance(x, list):
+        return [_from_json(v) for v in x]
+    if x in ("inf", "-inf"):
+        return float(x)
+    return x
+
+
+def load_data(path: str | Path) -> dict:
+    """A study.json back as run_study returned it ("inf" as infinity; null, NaN in the run, stays None)."""
+    try:
+        return _from_json(json.loads(Path(path).read_text()))
+    except (OSError, ValueError) as e:
+        raise BadInput(f"{path}: cannot read a study's data: {e}") from None
+
+
+def replot(folder: str | Path) -> dict:
+    """Re-make the charts and report.md of a folder from its study.json, measuring nothing."""
+    folder = Path(folder)
+    data = load_data(folder / "study.json")
+    write_outputs(data, folder)
+    return data
+
+
 def write_outputs(data: dict, out: Path) -> None:
     write_charts(data, out)
     (out / "report.md").write_text(report_markdown(data))
@@ -508,7 +653,9 @@ def table_rows(data: dict) -> list[list[str]]:
         c0, c1 = p["cost"].get("tilt0", {}), p["cost"].get("tilt75", {})
         star = "*" if not p["fixed_density"] else ""
         rows.append([
-            f"`{p['key']}`{star}", _f(c0.get("ratio"), "{:.1f}"), _f(c1.get("ratio"), "{:.1f}"),
+            f"`{p['key']}`{star}",
+            f"{_f(c0.get('ratio'), '{:.1f}')} ({_f(c0.get('ms'), '{:.1f}')} ms){'†' if c0.get('contended') else ''}",
+            f"{_f(c1.get('ratio'), '{:.1f}')} ({_f(c1.get('ms'), '{:.1f}')} ms){'†' if c1.get('contended') else ''}",
             _f(s["accuracy_error"], "{:.3f}"), _f(s["max_abs_bias"], "{:.3f}"),
             f"{_f(s['contrast_min'], '{:.2f}')}–{_f(s['contrast_max'], '{:.2f}')}",
             f"{_f(dip['deepest'], '{:.3f}')} / {_f(dip['highest'], '{:.3f}')}",
@@ -582,14 +729,13 @@ def _cost_panels(data: dict, fig, y_of, y_label: str, log_y: bool, top_note, ref
         placed = []
         xs = [_num(p["cost"].get(tag, {}).get("ratio")) for p in data["points"]]
         fx = [x for x in xs if _finite(x) and x > 0]
-        ax.set_xscale("log")
-        if fx:
-            ax.set_xlim(min(fx) / 1.6, max(fx) * 1.6)
+        if fx:  # linear: the zk16 settings differ by tens of percent, which a log axis crowds together
+            ax.set_xlim(0.0, max(fx) * 1.12)
         if log_y:
             ax.set_yscale("log")
             ax.set_ylim(lo / 2.0, ceiling * 1.8)
-        # the crowded ones last, so the lone points keep their labels
-        order = sorted(range(len(data["points"])), key=lambda i: -abs(math.log(max(_num(ys[i]), 1e-9)) if _finite(ys[i]) else 9))
+        # zk16 at its defaults is always labelled; the others where there is room
+        order = sorted(range(len(data["points"])), key=lambda i: (data["points"][i]["key"] != "zk16", i))
         for i in order:
             p, c, y = data["points"][i], xs[i], ys[i]
             if not _finite(c):
@@ -715,45 +861,56 @@ def chart_transitions(data: dict, path: Path) -> None:
 
 def chart_count_offset(data: dict, path: Path) -> None:
     import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
 
-    fig, axes = plt.subplots(2, 2, figsize=(12, 8.0), sharex="col")
+    fig, axes = plt.subplots(2, 2, figsize=(12.5, 8.2), sharex="col")
     pts = [(i, p) for i, p in enumerate(data["points"]) if "counts" in p]
-    for col, (field_, xlab) in enumerate((("counts", "expected reflecting microdetails in the footprint N P_g"),
-                                          ("offsets", "texture-coordinate offset (probe.uv_offset)"))):
-        for i, p in pts:
-            rows = p[field_]
-            st = _style(p, i)
-            x = np.array([r["expected"] if field_ == "counts" else r["changes"]["probe.uv_offset"] for r in rows])
-            bias = np.array([_num(r["bias"]) for r in rows])
-            bse = np.array([_num(r["bias_se"]) for r in rows])
-            con = np.array([_num(r["contrast"]) for r in rows])
-            cse = np.array([_num(r["contrast_se"]) for r in rows])
-            kw = dict(color=st["color"], marker=st["marker"], markersize=4, markerfacecolor=st["markerfacecolor"],
-                      linewidth=1.2, capsize=2, elinewidth=0.8)
-            axes[0, col].errorbar(x, bias, yerr=bse, label=p["key"], **kw)
-            axes[1, col].errorbar(x, con, yerr=np.where(np.isfinite(cse), cse, 0), label=p["key"], **kw)
+
+    def draw(ax_b, ax_c, rows, x, st, dashed):
+        bias = np.array([_num(r["bias"]) for r in rows])
+        bse = np.array([_num(r["bias_se"]) for r in rows])
+        con = np.array([_num(r["contrast"]) for r in rows])
+        cse = np.array([_num(r["contrast_se"]) for r in rows])
+        kw = dict(color=st["color"], marker=st["marker"], markersize=4 if not dashed else 3,
+                  markerfacecolor=st["markerfacecolor"] if not dashed else "none", linewidth=1.2,
+                  linestyle="--" if dashed else "-", capsize=2, elinewidth=0.8)
+        ax_b.errorbar(x, bias, yerr=bse, **kw)
+        ax_c.errorbar(x, con, yerr=np.where(np.isfinite(cse), cse, 0), **kw)
+
+    for i, p in pts:
+        st = _style(p, i)
+        for key, dashed in (("counts", False), ("counts_mid", True)):
+            rows = p.get(key) or []
+            if rows:
+                draw(axes[0, 0], axes[1, 0], rows, np.array([r["expected"] for r in rows]), st, dashed)
+        rows = p.get("offsets") or []
+        if rows:
+            draw(axes[0, 1], axes[1, 1], rows, np.array([r["changes"]["probe.uv_offset"] for r in rows]), st, False)
+    for col in (0, 1):
         axes[0, col].axhline(0.0, color="k", linewidth=1.0)
         for b in (-0.02, 0.02):
             axes[0, col].axhline(b, color="0.5", linewidth=0.8, linestyle=":")
         axes[1, col].axhline(1.0, color="k", linewidth=1.0)
         axes[0, col].set_ylabel("bias mean(X) - 1 (+-1 SE); dotted: +-2%", fontsize=8)
         axes[1, col].set_ylabel("contrast ratio (+-1 SE); 1: exact model", fontsize=8)
-        axes[1, col].set_xlabel(xlab, fontsize=8)
-        if field_ == "counts":
-            axes[1, col].set_xscale("log")
-        else:
-            axes[1, col].set_xscale("symlog", linthresh=1.0)
         for ax in axes[:, col]:
             ax.grid(True, which="both", alpha=0.25)
             ax.tick_params(labelsize=8)
-    axes[0, 0].set_title("sparse to dense (density varied, extent 1, a whole level)", fontsize=9)
-    axes[0, 1].set_title("far from the texture origin (N P_g as in the probe)", fontsize=9)
-    axes[1, 0].legend(fontsize=7, loc="lower right")
-    for ax in axes[1]:
-        ax.set_ylim(-0.05, 1.6)
+        axes[1, col].set_ylim(-0.05, 1.6)
+    axes[1, 0].set_xscale("log")
+    axes[1, 0].set_xlabel("expected reflecting microdetails in the footprint N P_g", fontsize=8)
+    axes[1, 1].set_xscale("symlog", linthresh=1.0)
+    axes[1, 1].set_xlim(-0.3, 2e5)
+    axes[1, 1].set_xlabel("texture-coordinate offset probe.uv_offset (0, then 1 to 1e5 on a log scale)", fontsize=8)
+    axes[0, 0].set_title("sparse to dense (density varied): solid at a whole level, dashed mid-transition", fontsize=9)
+    axes[0, 1].set_title("far from the texture origin (N P_g 3.6, a whole level)", fontsize=9)
+    handles = [Line2D([], [], **{k: v for k, v in _style(p, i).items()}, linestyle="-") for i, p in pts]
+    handles += [Line2D([], [], color="0.3", linestyle="-"), Line2D([], [], color="0.3", linestyle="--")]
+    labels = [p["key"] for _, p in pts] + ["whole level (t = 0)", "mid-transition (t = 1/2)"]
+    fig.legend(handles, labels, loc="center right", fontsize=7, frameon=False)
     fig.suptitle("Chart 4: bias and contrast ratio against expected count and texture-coordinate offset", fontsize=10)
     _caption(fig, data)
-    fig.tight_layout(rect=(0, 0.02, 1, 0.96))
+    fig.tight_layout(rect=(0, 0.02, 0.86, 0.96))
     fig.savefig(path, dpi=100)
     plt.close(fig)
 
@@ -783,9 +940,58 @@ def _commentary(data: dict) -> list[str]:
     if z is None:
         return out
     zs = z["accuracy"]["summary"]
+    c0, c1 = z["cost"].get("tilt0", {}), z["cost"].get("tilt75", {})
+    nv = P("naive")
+    line = (f"- **Cost.** zk16 at its defaults costs {_f(c0.get('ratio'), '{:.1f}')}x the smooth pass head-on and "
+            f"{_f(c1.get('ratio'), '{:.1f}')}x at 75 degrees ({_f(c0.get('ms'), '{:.1f}')} and "
+            f"{_f(c1.get('ms'), '{:.1f}')} ms at {data['settings']['cost_size']} px on this renderer)")
+    if nv:
+        line += f"; the per-pixel draw of the naive method {_f(nv['cost'].get('tilt0', {}).get('ratio'), '{:.1f}')}x"
+    same = [p for p in data["points"] if p["group"] in ("zk16", "half-vector grid", "ablation", "improvement")]
+    spans = []
+    for tag in ("tilt0", "tilt75"):
+        r = [p["cost"][tag]["ratio"] for p in same if _finite(p["cost"].get(tag, {}).get("ratio"))]
+        if r:
+            spans.append(f"{min(r):.1f} to {max(r):.1f}x at {tag[4:]} degrees")
+    rep = [abs(h[0] - h[1]) / ((h[0] + h[1]) / 2) for p in data["points"] for c in p["cost"].values()
+           for h in [c.get("half_ratios") or [math.nan, math.nan]] if _finite(h[0]) and _finite(h[1]) and h[0] + h[1] > 0]
+    if spans:
+        line += (". The switches that leave the work per cell alike (swizzle, half-vector offset and cell width, "
+                 "coverage and blend rules, density randomisation) span " + " and ".join(spans))
+        if rep:
+            line += (f"; the two halves of this run's rounds agree to {100 * float(np.median(rep)):.0f}% (median) and "
+                     f"{100 * max(rep):.0f}% (worst) per point, so only larger differences rank the points")
+        flagged = sorted({p["key"] for p in data["points"] for c in p["cost"].values() if c.get("contended")})
+        if flagged:
+            line += ("; measured from contended frames (other processes held cores throughout, so their wall time "
+                     "includes that load): " + ", ".join(f"`{k}`" for k in flagged))
+        line += (". Of the switches, only the maximum anisotropy changes the work much: it sets the cost at grazing "
+                 "angles")
+    out.append(line + ".")
     out.append(f"- **Bias.** zk16 at its defaults stays within {zs['max_abs_bias'] * 100:.2f}% of the smooth BRDF at "
                f"every one of the {zs['points']} sweep points (worst {zs['max_abs_bias_over_se']:.1f} standard "
                f"errors); the acceptance bound is 2%.")
+    if z.get("counts"):
+        rows = z["counts"] + (z.get("counts_mid") or [])
+        whole = [r["contrast"] for r in z["counts"]]
+        mid = [r["contrast"] for r in z.get("counts_mid") or []]
+        dense = [r for r in z["counts"] if r["expected"] > 1e4 * 0.99]
+        line = (f"- **Sparse to dense.** From N P_g = {min(r['expected'] for r in rows):.2g} to "
+                f"{max(r['expected'] for r in rows):.2g} the bias stays within "
+                f"{max(abs(r['bias']) for r in rows) * 100:.2f}%, the contrast ratio at a whole level within "
+                f"{min(whole):.3f} to {max(whole):.3f}")
+        if mid:
+            line += f" (mid-transition {min(mid):.3f} to {max(mid):.3f}: the blend's dip at every count)"
+        if dense:
+            line += f"; at N P_g = 1e4 the bias is {dense[0]['bias'] * 100:+.3f}% (convergence: within 1%)"
+        out.append(line + ".")
+    if z.get("offsets"):
+        rows = z["offsets"]
+        out.append(f"- **Far from the origin.** Up to a texture offset of "
+                   f"{max(r['changes']['probe.uv_offset'] for r in rows):.0e} every image is finite and the bias stays "
+                   f"within {max(abs(r['bias']) for r in rows) * 100:.2f}%, the contrast within "
+                   f"{min(r['contrast'] for r in rows):.3f} to {max(r['contrast'] for r in rows):.3f} (cell indices "
+                   f"are exact integers from the split offset).")
     zd = z["transition"]["dip"]
     ns, sp, spn, w = P("zk16-noswizzle"), P("zk16-split"), P("zk16-split-noswizzle"), P("zk16-weight")
     line = (f"- **Level transitions (shortfall).** The talk's linear blend of two levels smears: the contrast ratio "
@@ -816,7 +1022,6 @@ def _commentary(data: dict) -> list[str]:
     if w:
         line += f"; the talk's coverage weighting is smoother still ({w['flicker']['ratio']:.2f})"
     out.append(line + ".")
-    nv = P("naive")
     if nv:
         rs = np.mean([c["reseed_ratio"] for c in nv["flicker"]["configs"]])
         out.append(f"- **Per-pixel reseeding.** The naive method's flicker ratio is {nv['flicker']['ratio']:.2f} "
@@ -853,13 +1058,42 @@ def _commentary(data: dict) -> list[str]:
     defects = [(p["key"], p["accuracy"]["summary"]["tail_defects"]) for p in data["points"]
                if p["accuracy"]["summary"]["tail_defects"]]
     if defects:
-        total = sum(p["accuracy"]["summary"]["pixels"] for p in data["points"] if p["fixed_density"])
-        out.append("- **Tail defects (shortfall).** Some pixels hold counts the exact law rules out (Chernoff bound "
-                   "below 1e-12): " + ", ".join(f"`{k}` {n}" for k, n in defects) + f" of about "
-                   f"{total / max(1, len(data['points'])):.2g} pixels per point. They come from the inverse-CDF walk "
-                   f"of shaders/lib/binomial.glsl: when the quantile u lies above the float32 sum of the pmf, the walk "
-                   f"runs to its cap (96) or to the cell's whole population. Rare, but a visible firefly each.")
+        glinty = [p for p in data["points"] if p["fixed_density"] and p["key"] != "smooth"]
+        total = sum(p["accuracy"]["summary"]["pixels"] for p in glinty) / max(1, len(glinty))
+        out.append("- **Tail defects (shortfall).** Some pixels hold counts the exact law rules out (a Poisson "
+                   "Chernoff bound on their tail below 1e-15): " + ", ".join(f"`{k}` {n}" for k, n in defects) + f" of about "
+                   f"{total:.2g} pixels per point. They come from the inverse-CDF walk "
+                   f"of shaders/lib/binomial.glsl: the float32 sum of the pmf stops growing short of 1 (at 1 - 3e-7 for a "
+                   f"cell of 183 microdetails at P_g = 0.02), and a quantile u above it runs the walk to its cap (96) "
+                   f"or to the cell's whole population. Rare (about 3e-7 of the draws), but a bright firefly each.")
     return out
+
+
+def _suggestions(data: dict) -> list[str]:
+    P = lambda k: point_by_key(data, k)  # noqa: E731
+    out = []
+    spn, z = P("zk16-split-noswizzle"), P("zk16")
+    if spn and z:
+        out.append(f"- `level_blend=split` with `swizzle=false` is the most accurate zk16 setting measured "
+                   f"(summary error {spn['accuracy']['summary']['accuracy_error']:.3f} against "
+                   f"{z['accuracy']['summary']['accuracy_error']:.3f} for the defaults) at the same cost; with the "
+                   f"split, the swizzle only adds correlation. Making it the default (or letting the split ignore the "
+                   f"swizzle) would remove the transition smearing from every scene.")
+    out.append("- Temporal flicker below 1: a partly covered cell's count is a fixed-quantile draw of "
+               "Binomial(w n, P_g), so it moves comonotonically with the coverage w. Thinning the whole cell's "
+               "count instead (each of the cell's reflecting microdetails at a hashed position inside the cell, "
+               "counted when inside the footprint; or a second fixed-seed Binomial(K_cell, w) draw per cell) would "
+               "give the exact model's exchange of microdetails at the footprint's edge, and a flicker ratio near 1.")
+    out.append("- Tail defects: stop the inverse-CDF walk of binomial_walk once the remaining mass is below float "
+               "precision (for example when k > m p and pmf < 1e-7 cdf), or clamp u below the float sum of the pmf, "
+               "so that a quantile near 1 cannot run the count to the walk's cap.")
+    return out
+
+
+def _counted_share(data: dict) -> str:
+    n = sum(c.get("frames", 0) for p in data["points"] if p["key"] != "smooth" for c in p["cost"].values())
+    k = sum(c.get("frames_counted", 0) for p in data["points"] if p["key"] != "smooth" for c in p["cost"].values())
+    return f"{100 * k / n:.0f}%" if n else "none"
 
 
 def report_markdown(data: dict) -> str:
@@ -870,16 +1104,23 @@ def report_markdown(data: dict) -> str:
         f"Made by `{data['command']}` on {data['date']}, git {git.get('commit') or 'unknown'}"
         f"{' (with uncommitted changes)' if git.get('dirty') else ''}.",
         f"Renderer: {data['renderer']} (OpenGL {data['gl_version']}); timer: {data['timer']}. "
-        f"Runtime: {data['runtime_s']:.0f} s of measurement.",
+        f"Runtime: {data['runtime_s']:.0f} s of measurement. Load average (1, 5, 15 min) before the cost "
+        f"stage {(data.get('load_average') or {}).get('before_cost')}, after it "
+        f"{(data.get('load_average') or {}).get('after_cost')}, on {(data.get('load_average') or {}).get('cpus')} CPUs.",
         "",
         "Figures as ACCURACY.md sections 3 to 5 define them, on scenes/probe.toml (density randomisation off "
         "unless the point sets it). "
         f"Accuracy and stability images are {data['settings']['size']} px square; each sweep point renders enough "
         f"independent images for a {data['settings']['target_se'] * 100:.1f}% standard error of the bias. "
-        f"Cost: median shading-pass time at {data['settings']['cost_size']} px, "
-        f"{data['settings']['cost_rounds']} interleaved rounds of {data['settings']['cost_frames']} frames, "
-        "divided by the median of the smooth BRDF's pass rendered before every batch of the same run "
-        "(tilt 75: light 10 degrees above the mirror direction).",
+        f"Cost: wall-clock shading-pass time at {data['settings']['cost_size']} px over "
+        f"{data['settings']['cost_rounds']} rounds of {data['settings']['cost_frames']} frames, each frame right "
+        "after a frame of the smooth BRDF; the median over the frames that ran with the renderer's threads in "
+        f"parallel (process CPU time at least {PARALLEL_MIN:g}x wall time: other processes on this shared machine "
+        f"take cores for seconds at a time; {_counted_share(data)} of the frames qualified), divided by the median "
+        "of the smooth frames beside them (same run, same tilt); the "
+        f"probe's extent is {COST_EXTENT:.3g}x its default so that the level of detail lies mid-way between two "
+        "levels (at a whole level zk16 evaluates one level only), and at tilt 75 the light is 10 degrees above "
+        "the view's mirror direction.",
         "",
         "| " + " | ".join(TABLE_HEAD) + " |",
         "| " + " | ".join("---" for _ in TABLE_HEAD) + " |",
@@ -887,7 +1128,8 @@ def report_markdown(data: dict) -> str:
     lines += ["| " + " | ".join(r) + " |" for r in table_rows(data)]
     lines += [
         "",
-        "*: the exact model's fixed density does not hold for this point (see below). "
+        "*: the exact model's fixed density does not hold for this point (see below). †: cost measured from "
+        "contended frames (other processes held cores throughout). "
         "Columns: cost as a ratio to the smooth pass; accuracy error = mean over the sweep of |bias| + |ln contrast| "
         "(smooth: contrast 0, error inf); contrast range over the sweep; transition dip / peak = smallest / largest "
         "contrast ratio over two octaves of level of detail at a fixed N P_g; flicker = mean flicker ratio of three "
@@ -908,6 +1150,10 @@ def report_markdown(data: dict) -> str:
         "## Where zk16 falls short of the ideal (contrast 1, flicker 1), and what the split blend improves",
         "",
         *_commentary(data),
+        "",
+        "## What would close the remaining gaps",
+        "",
+        *_suggestions(data),
         "",
         "## Points",
         "",

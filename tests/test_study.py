@@ -130,3 +130,19 @@ def test_study_points_cover_the_issue(session):
             "zk16-split-noswizzle", "naive", "smooth"} <= keys
     # every method file is a point of its own, so peer methods join by being added
     assert set(session.catalog.methods) <= keys
+
+
+def test_study_command_rejects_bad_input(tmp_path):
+    # in a subprocess (its own context), as a user would run it; bad input exits 2 before measuring
+    from cliutil import glintview
+
+    afile = tmp_path / "x.txt"
+    afile.write_text("not a folder")
+    r = glintview("study", "-o", afile, "--quick")
+    assert r.returncode == 2 and "not a folder" in r.stderr and "Traceback" not in r.stderr
+    r = glintview("study", "-o", tmp_path / "missing" / "deeper")
+    assert r.returncode == 2 and "does not exist" in r.stderr
+    r = glintview("study", "-o", tmp_path / "out", "--quick", "--only", "nosuchpoint")
+    assert r.returncode == 2 and "nosuchpoint" in r.stderr and "zk16-split" in r.stderr
+    r = glintview("study", "-o", tmp_path, "--replot")
+    assert r.returncode == 2 and "study.json" in r.stderr

@@ -43,6 +43,10 @@ def run(args) -> int:
         except WorkFailed as e:  # a DISPLAY that no window opens on: fall back to headless
             print(f"glintview: the viewer could not open ({e}); rendering headless instead", file=sys.stderr)
     out = Path(args.output)
+    if out.suffix.lower() != ".png":
+        from glintview.errors import BadInput
+
+        raise BadInput(f"{out}: expected an output ending in .png")
     out.parent.mkdir(parents=True, exist_ok=True)
     with Session() as s:
         scene = s.load_scene(scene_name)

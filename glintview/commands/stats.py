@@ -37,8 +37,10 @@ def _fmt(v):
 def run(args) -> int:
     from glintview.errors import BadInput
 
-    if not 8 <= args.size <= 2048 or (args.repeats is not None and not 1 <= args.repeats <= 64):
-        raise BadInput("--size must be 8 to 2048 and --repeats 1 to 64")
+    if not 8 <= args.size <= 2048:
+        raise BadInput(f"--size {args.size}: expected an image width from 8 to 2048 pixels")
+    if args.repeats is not None and not 1 <= args.repeats <= 64:
+        raise BadInput(f"--repeats {args.repeats}: expected 1 to 64 images per point")
     with Session() as s:
         base = s.load_scene(args.scene, args.set, {"material.density_randomization": 0.0}
                             if not any(a.startswith("material.density_randomization") for a in args.set) else None)

@@ -23,6 +23,8 @@ def configure(p):
     p.add_argument("--quick", action="store_true", help="thin sweeps at 64 px: a quick look, not the record")
     p.add_argument("--only", action="append", default=[], metavar="POINT",
                    help="measure only this point (repeatable; smooth, the cost reference, is always measured)")
+    p.add_argument("--replot", action="store_true",
+                   help="measure nothing: re-make the charts and report.md of DIR from its study.json")
 
 
 def run(args) -> int:
@@ -30,6 +32,10 @@ def run(args) -> int:
     from glintview.session import Session
 
     out = Path(args.output)
+    if args.replot:
+        data = study.replot(out)
+        print(f"re-made {out}/report.md and {len(study.CHARTS)} charts from {out}/study.json")
+        return 0
     if out.exists() and not out.is_dir():
         raise BadInput(f"{out}: exists and is not a folder")
     if not out.exists() and not out.parent.exists():
