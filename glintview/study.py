@@ -6,8 +6,10 @@ measures, on the probe scene (scenes/probe.toml, ACCURACY.md section 2):
 * **cost**: the shading pass's time at ``cost_size`` pixels square, head-on
   (tilt 0) and grazing (tilt 75, light near the view's mirror direction so
   the half vector stays near the normal), as a ratio to the smooth BRDF's
-  shading pass measured in the same run, interleaved with it (one smooth
-  frame before every measured batch) so that drift cancels; medians;
+  shading pass measured in the same run, interleaved with it (a smooth
+  frame before every measured frame) so that drift cancels; medians over
+  the frames that ran with the renderer's threads in parallel
+  (:func:`measure_costs`);
 * **accuracy**: the summary accuracy error, the mean over a sweep of
   ``|bias| + |ln contrast|`` (ACCURACY.md section 3), with the worst bias,
   the zero-fraction error and pixels the exact law rules out
@@ -34,9 +36,9 @@ import statistics
 import subprocess
 import sys
 import time
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Callable, Mapping, Sequence
+from typing import Mapping, Sequence
 
 import numpy as np
 
@@ -574,10 +576,12 @@ def run_study(session, out_dir: str | Path, settings: Settings = Settings(), com
         d["cost"] = costs[d["key"]]
     data["runtime_s"] = time.perf_counter() - t0
     out.mkdir(parents=True, exist_ok=True)
-    write_outputs(data, out)
-    data["runtime_s_with_outputs"] = time.perf_counter() - t0
+    # the charts and the report are made from the saved data, so that they can be re-made from it alike
     (out / "study.json").write_text(json.dumps(_jsonable(data), indent=1, allow_nan=False) + "\n")
-    return data
+    saved = load_data(out / "study.json")
+    write_outputs(saved, out)
+    saved["runtime_s_with_outputs"] = time.perf_counter() - t0
+    return saved
 
 
 def _jsonable(x):
@@ -596,7 +600,7 @@ def _jsonable(x):
             return None
         if math.isinf(x):
             return "inf" if x > 0 else "-inf"
-        return x
+        return float(f"{x:.6g}")  # six significant digits: far beyond any figure's sampling error
     return str(x)
 
 
@@ -1016,8 +1020,8 @@ def _commentary(data: dict) -> list[str]:
     cfg = ", ".join(f"{c['config']} {c['ratio']:.2f}" for c in zf["configs"])
     line = (f"- **Temporal flicker (shortfall, in the stable direction).** zk16's flicker ratio is {zf['ratio']:.2f} "
             f"({cfg}), below the exact model's 1: as the footprint slides, a partly covered cell's count follows its "
-            f"coverage through one fixed quantile, so counts change less often than microdetails entering and "
-            f"leaving the footprint would change them (the image is temporally smoother than the exact law; no "
+            f"coverage through one fixed quantile, so a count changes by less than the microdetails entering and "
+            f"leaving the footprint would change it (the image is temporally smoother than the exact law: no "
             f"flicker, but the sparkle moves less than it should)")
     if w:
         line += f"; the talk's coverage weighting is smoother still ({w['flicker']['ratio']:.2f})"

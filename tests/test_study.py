@@ -121,6 +121,10 @@ def test_quick_study_writes_charts_json_and_report(session, tmp_path):
     assert saved["points"][0]["cost"]["tilt0"]["ratio"] > 1.0
     report = (tmp_path / "report.md").read_text()
     assert "glintview study --quick (test)" in report and "chart3_level_transitions.png" in report
+    # the charts and report can be re-made from the JSON alone, and come out the same
+    (tmp_path / "report.md").unlink()
+    study.replot(tmp_path)
+    assert (tmp_path / "report.md").read_text() == report
 
 
 def test_study_points_cover_the_issue(session):

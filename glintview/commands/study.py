@@ -8,7 +8,6 @@ study takes a few minutes on llvmpipe; --quick runs thin sweeps at 64 px
 """
 
 import shlex
-import sys
 from pathlib import Path
 
 from glintview.errors import BadInput
