@@ -29,5 +29,6 @@ def all_programs(catalog: Catalog) -> list[ProgramSpec]:
         ProgramSpec("fullscreen.vert", "tonemap.frag"),
         ProgramSpec("fullscreen.vert", "tools/binomial.frag"),
         ProgramSpec("fullscreen.vert", "tools/cell_hash.frag"),
+        ProgramSpec("fullscreen.vert", "tools/u01.frag"),
     ]
     return specs

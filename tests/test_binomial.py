@@ -121,3 +121,16 @@ def test_n_below_one_is_well_defined(ctx, session):
     assert set(np.unique(s)) <= {0.0, 1.0}
     # P(K = 1) = 0.25 * 0.5
     assert abs(np.mean(s) - 0.125) < 5 * math.sqrt(0.125 * 0.875 / M)
+
+
+def test_no_fireflies_from_the_top_of_the_uniform_range(ctx, session):
+    # The float32 CDF of the walk saturates near 1 - 1e-7, while u01 reaches
+    # 1 - 2^-24. The largest uniform must give about the exact law's upper
+    # quantile there (Binomial(183, 0.02): 16), not run the walk to its cap.
+    top = 1.0 - 2.0 ** -24
+    for n, p in ((183.0, 0.02), (1e6, 2e-5), (60.0, 0.3)):
+        img = render_fullscreen(ctx, session.library, "tools/binomial.frag",
+                                {"uN": n, "uP": p, "uSeed": 1, "uQuantile": top}, (16, 16))
+        k = img[..., 0].max()
+        exact = stats.binom.ppf(top, int(n), p)
+        assert k <= exact + 2, (n, p, k, exact)

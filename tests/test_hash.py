@@ -73,3 +73,11 @@ def test_without_swizzle_levels_are_independent(ctx, session):
     coarse = cells(ctx, session, (base[0] // 2, base[1] // 2), -8, swizzle=False)[:128, :128]
     limit = 5.0 / np.sqrt(coarse[..., 0].size)
     assert abs(corr(fine[0::2, 0::2][:128, :128, 0], coarse[..., 0])) < limit
+
+
+def test_uniforms_never_reach_zero_or_one(ctx, session):
+    # the inverse CDFs (binomial walk, normal quantile) need u strictly inside (0, 1);
+    # a 24-bit (k + 0.5) / 2^24 rounds to exactly 1.0 for the top k (a firefly per ~1e7 draws)
+    for base in (0, 2**32 - 256):
+        u = render_fullscreen(ctx, session.library, "tools/u01.frag", {"uBase": base}, (256, 1))[0, :, 0]
+        assert u.min() > 0.0 and u.max() < 1.0, (base, u.min(), u.max())

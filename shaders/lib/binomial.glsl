@@ -62,8 +62,13 @@ float binomial_walk(float m, float p, float u) {
     float pmf = exp(m * log1p_(-p));
     float cdf = pmf;
     float k = 0.0;
+    float mean = m * p;
     for (int i = 0; i < BINOMIAL_MAX_WALK; ++i) {
         if (cdf >= u || k >= m) break;
+        // The float32 running sum stops short of 1 (by ~1e-7) while u reaches
+        // 1 - 3e-8: past the mode, once the remaining mass is below float
+        // resolution, stop instead of walking on to the cap (a firefly).
+        if (k > mean && pmf < 6e-8 * cdf) break;
         pmf *= (m - k) / (k + 1.0) * q;
         k += 1.0;
         cdf += pmf;

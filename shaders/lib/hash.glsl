@@ -10,8 +10,10 @@ uvec4 pcg4d(uvec4 v) {
     return v;
 }
 
-// A uniform in the open interval (0, 1): 24 bits, offset by half a step so
+// A uniform in the open interval (0, 1): 23 bits, offset by half a step so
 // that neither 0 nor 1 occurs (the inverse CDFs below are finite on it).
+// Every step is exact in float32: k 2^-23 + 2^-24 for k < 2^23 lies in
+// [2^-24, 1 - 2^-24]. (With 24 bits, (k + 0.5) 2^-24 rounds to exactly 1.)
 float u01(uint x) {
-    return (float(x >> 8u) + 0.5) * (1.0 / 16777216.0);
+    return float(x >> 9u) * (1.0 / 8388608.0) + (1.0 / 16777216.0);
 }

@@ -8,10 +8,12 @@
 uniform float uN;
 uniform float uP;
 uniform uint uSeed;
+uniform float uQuantile;  // in (0, 1): every pixel uses this quantile instead of a random one
 
 out vec4 fragColor;
 
 void main() {
     uvec4 h = pcg4d(uvec4(uvec2(gl_FragCoord.xy), uSeed, 0xB1u));
-    fragColor = vec4(binomial_draw(uN, uP, u01(h.x), u01(h.y)), 0.0, 0.0, 1.0);
+    float u = uQuantile > 0.0 && uQuantile < 1.0 ? uQuantile : u01(h.x);
+    fragColor = vec4(binomial_draw(uN, uP, u, u01(h.y)), 0.0, 0.0, 1.0);
 }
