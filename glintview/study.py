@@ -56,7 +56,7 @@ FLICKER_CONFIGS = (
     ("mid-transition", {"probe.extent": 2.0 ** -0.5}),  # t = 1/2: two levels blended equally
     ("tilt 60", {"probe.tilt": 60.0, "light.elevation": 40.0, "light.azimuth": -90.0}),
 )
-CHART4_KEYS = ("zk16", "zk16-weight", "zk16-noswizzle", "zk16-split-noswizzle", "naive", "smooth")
+CHART4_KEYS = ("zk16", "zk16-weight", "zk16-noswizzle", "zk16-split-noswizzle", "zk16-points-split", "naive", "smooth")
 
 
 # --------------------------------------------------------------------- points
@@ -110,6 +110,10 @@ def study_points(catalog) -> list[StudyPoint]:
                        "(variance-preserving), with the swizzle", "improvement", {**m, z + "level_blend": "split"}),
             StudyPoint("zk16-split-noswizzle", "level_blend=split without the swizzle (independent levels)", "improvement",
                        {**m, z + "level_blend": "split", z + "swizzle": False}),
+            StudyPoint("zk16-points", "coverage=points: a partly covered cell's reflecting microdetails placed in it "
+                       "and counted inside the footprint", "improvement", {**m, z + "coverage": "points"}),
+            StudyPoint("zk16-points-split", "coverage=points with level_blend=split, no swizzle: both improvements",
+                       "improvement", {**m, z + "coverage": "points", z + "level_blend": "split", z + "swizzle": False}),
         ]
     for name, method in catalog.methods.items():
         if name != "zk16":
@@ -682,7 +686,8 @@ _COLOURS = {
     "zk16": "#1f77b4", "zk16-aniso1": "#9ecae1", "zk16-aniso2": "#6baed6", "zk16-aniso4": "#4292c6",
     "zk16-aniso8": "#08519c", "zk16-hv0.5": "#74c476", "zk16-hv2": "#238b45", "zk16-noswizzle": "#d62728",
     "zk16-nohvoffset": "#ff7f0e", "zk16-density": "#8c564b", "zk16-weight": "#e377c2", "zk16-split": "#9467bd",
-    "zk16-split-noswizzle": "#5e3c99", "naive": "#000000", "smooth": "#7f7f7f",
+    "zk16-split-noswizzle": "#5e3c99", "zk16-points": "#17becf", "zk16-points-split": "#2ca02c",
+    "naive": "#000000", "smooth": "#7f7f7f",
 }
 _EXTRA = ("#17becf", "#bcbd22", "#aec7e8", "#ffbb78", "#98df8a", "#c5b0d5")
 
@@ -810,7 +815,8 @@ def chart_cost_flicker(data: dict, path: Path) -> None:
     plt.close(fig)
 
 
-_CHART3_LEFT = ("zk16", "zk16-noswizzle", "zk16-split", "zk16-split-noswizzle", "zk16-weight", "naive", "smooth")
+_CHART3_LEFT = ("zk16", "zk16-noswizzle", "zk16-split", "zk16-split-noswizzle", "zk16-points-split", "zk16-weight",
+                "naive", "smooth")
 
 
 def chart_transitions(data: dict, path: Path) -> None:
@@ -1066,31 +1072,35 @@ def _commentary(data: dict) -> list[str]:
         total = sum(p["accuracy"]["summary"]["pixels"] for p in glinty) / max(1, len(glinty))
         out.append("- **Tail defects (shortfall).** Some pixels hold counts the exact law rules out (a Poisson "
                    "Chernoff bound on their tail below 1e-15): " + ", ".join(f"`{k}` {n}" for k, n in defects) + f" of about "
-                   f"{total:.2g} pixels per point. They come from the inverse-CDF walk "
-                   f"of shaders/lib/binomial.glsl: the float32 sum of the pmf stops growing short of 1 (at 1 - 3e-7 for a "
-                   f"cell of 183 microdetails at P_g = 0.02), and a quantile u above it runs the walk to its cap (96) "
-                   f"or to the cell's whole population. Rare (about 3e-7 of the draws), but a bright firefly each.")
+                   f"{total:.2g} pixels per point. (An earlier u01() could return exactly 1.0, which sent the "
+                   f"inverse-CDF walk to its cap: a firefly per ~1e7 draws; it now stays inside (0, 1) and the walk "
+                   f"stops once the remaining mass is below float resolution. Any count here is a new defect.)")
     return out
 
 
 def _suggestions(data: dict) -> list[str]:
     P = lambda k: point_by_key(data, k)  # noqa: E731
     out = []
-    spn, z = P("zk16-split-noswizzle"), P("zk16")
-    if spn and z:
-        out.append(f"- `level_blend=split` with `swizzle=false` is the most accurate zk16 setting measured "
-                   f"(summary error {spn['accuracy']['summary']['accuracy_error']:.3f} against "
-                   f"{z['accuracy']['summary']['accuracy_error']:.3f} for the defaults) at the same cost; with the "
-                   f"split, the swizzle only adds correlation. Making it the default (or letting the split ignore the "
-                   f"swizzle) would remove the transition smearing from every scene.")
-    out.append("- Temporal flicker below 1: a partly covered cell's count is a fixed-quantile draw of "
-               "Binomial(w n, P_g), so it moves comonotonically with the coverage w. Thinning the whole cell's "
-               "count instead (each of the cell's reflecting microdetails at a hashed position inside the cell, "
-               "counted when inside the footprint; or a second fixed-seed Binomial(K_cell, w) draw per cell) would "
-               "give the exact model's exchange of microdetails at the footprint's edge, and a flicker ratio near 1.")
-    out.append("- Tail defects: stop the inverse-CDF walk of binomial_walk once the remaining mass is below float "
-               "precision (for example when k > m p and pmf < 1e-7 cdf), or clamp u below the float sum of the pmf, "
-               "so that a quantile near 1 cannot run the count to the walk's cap.")
+    z, spn, pts, best = P("zk16"), P("zk16-split-noswizzle"), P("zk16-points"), P("zk16-points-split")
+    if best and z:
+        ba, za = best["accuracy"]["summary"], z["accuracy"]["summary"]
+        out.append(f"- `coverage=points` with `level_blend=split` and `swizzle=false` is the most faithful zk16 "
+                   f"setting measured: summary error {ba['accuracy_error']:.3f} against {za['accuracy_error']:.3f} for "
+                   f"the defaults, flicker ratio {best['flicker']['ratio']:.2f} against {z['flicker']['ratio']:.2f} "
+                   f"(exact model: 1), at {_f(best['cost'].get('tilt0', {}).get('ratio'), '{:.1f}')}x the smooth pass "
+                   f"head-on against {_f(z['cost'].get('tilt0', {}).get('ratio'), '{:.1f}')}x. The defaults stay the "
+                   f"talk's (linear blend with the swizzle), so that the method of the talk is what `zk16` means; "
+                   f"set the three switches for the faithful variant "
+                   f"(`--set material.zk16.coverage=points --set material.zk16.level_blend=split "
+                   f"--set material.zk16.swizzle=false`).")
+    if pts and z:
+        out.append(f"- `coverage=points` alone raises the flicker ratio from {z['flicker']['ratio']:.2f} to "
+                   f"{pts['flicker']['ratio']:.2f}: a partly covered cell's reflecting microdetails sit at fixed places "
+                   f"and enter or leave the footprint one by one. What keeps it below 1: cells with more than 16 "
+                   f"reflecting microdetails thin their count by one fixed-quantile draw, and the two levels' blend.")
+    out.append("- The flicker ratio of the dense regime would reach 1 with an explicit point walk for every count "
+               "(costly) or a spatially ordered thinning (the count of the first w of the cell along a hashed "
+               "space-filling order), left for later.")
     return out
 
 

@@ -3,7 +3,7 @@
 // @param hv_jitter bool true "per-texture-cell random offset of the half-vector grid, so glints do not change all at once"
 // @param hv_scale float 1.0 range=0.125:8 scale=log "half-vector cell width in units of alpha_l"
 // @param aniso_glints bool true "stretch the texture grid by the meso-roughness anisotropy (glints follow brushing)"
-// @param coverage choice count choices=weight|count "partly covered cells: weight their counts (talk) or count only the covered microdetails (exact variance)"
+// @param coverage choice count choices=weight|count|points "partly covered cells: weight their counts (talk), count the covered share (exact variance), or place the reflecting microdetails and count those inside (exact variance and flicker)"
 // @param level_blend choice linear choices=linear|split "two levels: blend their estimates (talk; smears transitions) or split the footprint's microdetails between them (exact variance)"
 // @param level_bias float 0.0 range=-4:4 "shift of the level of detail: negative is finer and sparkier, positive smoother"
 //
@@ -26,11 +26,12 @@ uniform bool p_swizzle;
 uniform bool p_hv_jitter;
 uniform float p_hv_scale;
 uniform bool p_aniso_glints;
-uniform int p_coverage;   // 0 weight, 1 count
+uniform int p_coverage;   // 0 weight, 1 count, 2 points
 uniform int p_level_blend; // 0 linear, 1 split
 uniform float p_level_bias;
 
 #define ZK16_MAX_CELLS_PER_LEVEL 96
+#define ZK16_MAX_POINTS 16  // points mode: cells with more reflecting microdetails use the count rule
 const uint ZK16_SEED = 0x2016u;
 
 // The seed key of a cell. Talk: "always shift grid cell indices such that the
@@ -131,7 +132,36 @@ LevelSum zk16_level(Footprint f, int L, Biscale b, vec2 q, vec2 hv_cell, float s
             uvec4 hr = pcg4d(uvec4(rnd.x, rnd.y, uint(hc.x), uint(hc.y)));
             float u = u01(hr.x);
             float round_r = u01(rnd.y);  // fixed per cell: the cell's own microdetail count
-            if (p_coverage == 1) {
+            if (p_coverage == 2) {
+                // The cell's reflecting microdetails, drawn for the whole
+                // cell, each at a fixed random place in it (seeded by the
+                // cell and half-vector cell, so they stay put as the
+                // footprint moves); the footprint counts those inside. The
+                // count inside is Binomial(covered area x n, P_g) as in the
+                // exact model, and as the footprint moves glints enter and
+                // leave it one by one, as microdetails do.
+                float kc = binomial_draw(n, b.p, u, round_r);
+                float k = kc;
+                if (w < 0.9999) {
+                    if (kc <= float(ZK16_MAX_POINTS)) {
+                        k = 0.0;
+                        for (int j = 0; j < ZK16_MAX_POINTS; ++j) {
+                            if (float(j) >= kc) break;
+                            uvec4 pr = pcg4d(uvec4(hr.z, hr.w, uint(j), 0x9017u));
+                            vec2 at = vec2(u01(pr.x), u01(pr.y));  // cell-local, unswapped axes
+                            vec2 dp = vec2(float(ix), float(iy)) + (swap ? at.yx : at) - cc;
+                            k += (abs(dot(dp, e1)) <= a && abs(dot(dp, e2)) <= h) ? 1.0 : 0.0;
+                        }
+                    } else {
+                        // many: thin the whole-cell count by the coverage with
+                        // random numbers of its own (using u again would tie
+                        // the thinning to the count: biased)
+                        k = binomial_draw(kc, w, u01(hr.z), u01(hr.w));
+                    }
+                }
+                s.k += k;
+                s.n += w * n;
+            } else if (p_coverage == 1) {
                 // count the microdetails inside the footprint only: a cell
                 // covered by w holds w n of them, so the footprint's total is
                 // Binomial(sum w n, P_g), the exact model's variance
