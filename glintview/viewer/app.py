@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import sys
 import time
 from dataclasses import replace
 from pathlib import Path
@@ -240,7 +241,10 @@ class Viewer:
             write_png(self.opts.screenshot, self.presenter.read_composite())
             print(f"wrote {self.opts.screenshot} ({self.presenter.composite.size[0]}x{self.presenter.composite.size[1]}, "
                   f"frame {self.frame}, {self.model.get('material.method', 0)})")
-        return 0
+        problems = self.reloader.problems() if self.opts.scripted else []
+        for p in problems:  # a scripted run that ends on a broken shader did not do its work
+            print(f"glintview: error: {p.program}: {p.message}", file=sys.stderr)
+        return 1 if problems else 0
 
     def _layout(self):
         """(panel rect, viewport rect) in window coordinates, and the framebuffer size."""
