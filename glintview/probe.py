@@ -15,6 +15,7 @@ from typing import Iterable, Mapping
 import numpy as np
 
 from glintview import ruler
+from glintview.errors import WorkFailed
 from glintview.scene import Scene
 from glintview.session import Session
 
@@ -30,9 +31,20 @@ class Point:
     figures: ruler.Figures
 
 
+def repeat_shift(values: Mapping[str, object]) -> float:
+    """A whole number of uv units beyond the plane's span, so that repeats share no texture cell."""
+    span = 1.5 * values["probe.extent"] / math.cos(math.radians(values["probe.tilt"]))
+    return max(REPEAT_SHIFT, REPEAT_SHIFT * math.ceil(2.0 * span / REPEAT_SHIFT))
+
+
 def ndf_ratio(session: Session, scene: Scene, size: int) -> np.ndarray:
+    """The probe's X = D~ / D_g per pixel; every pixel must show the plane (a gap would read as X = 0)."""
     session.renderer.render(scene.with_values({"render.view": "ndf-ratio"}), None, (size, size))
-    return session.renderer.read_hdr()[..., 0]
+    hdr = session.renderer.read_hdr()
+    if not np.all(hdr[..., 3] == 1.0):
+        raise WorkFailed(f"{scene.label}: the probe plane does not cover the whole image "
+                         f"({np.mean(hdr[..., 3] != 1.0):.1%} of the pixels are background)")
+    return hdr[..., 0]
 
 
 def view_image(session: Session, scene: Scene, view: str, size: int) -> np.ndarray:
@@ -61,7 +73,8 @@ def measure_point(session: Session, base: Scene, changes: Mapping[str, object], 
     if repeats is None:
         repeats = repeats_for(ruler.model(scene.values, size), size, target_se)
     offset = scene.values["probe.uv_offset"]
-    images = [ndf_ratio(session, scene.with_values({"probe.uv_offset": offset + REPEAT_SHIFT * r}), size)
+    shift = repeat_shift(scene.values)
+    images = [ndf_ratio(session, scene.with_values({"probe.uv_offset": offset + shift * r}), size)
               for r in range(repeats)]
     m = ruler.model(scene.values, size)
     return Point(changes=dict(changes), model=m, figures=ruler.measure(images, m))

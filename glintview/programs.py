@@ -24,6 +24,7 @@ def method_define(catalog: Catalog, method: str) -> dict:
 
 def all_programs(catalog: Catalog) -> list[ProgramSpec]:
     specs = [ProgramSpec("mesh.vert", "shade.frag", method_define(catalog, m)) for m in catalog.methods]
+    specs += [ProgramSpec("fullscreen.vert", "tools/footprint.frag", method_define(catalog, m)) for m in catalog.methods]
     specs += [
         ProgramSpec("mesh.vert", "depth.frag"),
         ProgramSpec("fullscreen.vert", "tonemap.frag"),

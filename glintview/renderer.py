@@ -37,6 +37,16 @@ def split_offset(offset: float) -> tuple[int, float]:
     return int(tile), float(offset - tile)
 
 
+def parameter_uniforms(catalog: Catalog, values) -> dict:
+    """The uniforms fed straight from parameters: the core ones and the selected method's own."""
+    method = values["material.method"]
+    out = {}
+    for p in catalog.registry:
+        if p.uniform and (p.key.count(".") == 1 or p.key.startswith(f"material.{method}.")):
+            out[p.uniform] = p.uniform_value(values[p.key])
+    return out
+
+
 def set_uniforms(program: moderngl.Program, values: dict) -> None:
     """Set the uniforms a program has; drivers drop unused ones, so others are skipped."""
     for name, value in values.items():
@@ -98,11 +108,19 @@ class Renderer:
     def tonemap_program(self):
         return self.library.program("fullscreen.vert", "tonemap.frag")
 
+    MAX_MESHES = 8  # GPU copies kept; a probe sweep makes a new plane per extent and tilt
+
     def _gpu_mesh(self, mesh) -> _GpuMesh:
         key = id(mesh)
-        if key not in self._meshes:
-            self._meshes[key] = _GpuMesh(self.ctx, mesh)
-        return self._meshes[key]
+        gpu = self._meshes.pop(key, None) or _GpuMesh(self.ctx, mesh)
+        self._meshes[key] = gpu  # most recently used last
+        while len(self._meshes) > self.MAX_MESHES:
+            old_key, old = next(iter(self._meshes.items()))
+            for vkey in [k for k in self._vaos if k[1] == id(old)]:
+                self._vaos.pop(vkey)[1].release()
+            old.release()
+            del self._meshes[old_key]
+        return gpu
 
     def _vao(self, handle, gpu: _GpuMesh) -> moderngl.VertexArray:
         key = (id(handle), id(gpu))
@@ -136,11 +154,7 @@ class Renderer:
     def uniforms(self, scene: Scene, camera: str | None, size: tuple[int, int], gpu: _GpuMesh) -> dict:
         """Every uniform of the host-to-shader contract (shaders/README.md) for this frame."""
         v = scene.values
-        method = self.catalog.methods[v["material.method"]]
-        out = {}
-        for p in self.catalog.registry:
-            if p.uniform and (p.key.count(".") == 1 or p.key.startswith(f"material.{method.name}.")):
-                out[p.uniform] = p.uniform_value(v[p.key])
+        out = parameter_uniforms(self.catalog, v)
         cam = camera_state(scene.camera(camera), size, gpu.radius, gpu.centre)
         light = light_of(v)
         tile, frac = split_offset(v["probe.uv_offset"])

@@ -168,8 +168,11 @@ def _with_probe(scene: Scene) -> Scene:
     # (the offset is applied by the shader in split integer + fraction form).
     w, h = 1.5 * extent, 1.5 * extent / c
     args = {"width": w, "height": h, "uv_width": w, "uv_height": h}
+    # far enough that the near end of a steeply tilted plane (0.75 h s from
+    # the target along the view) stays in front of the camera
+    dist = extent * (2.0 + h / extent * s)
     camera = Camera(
-        name="probe", position=(0.0, 10.0 * extent * s, 10.0 * extent * c), target=(0.0, 0.0, 0.0),
+        name="probe", position=(0.0, dist * s, dist * c), target=(0.0, 0.0, 0.0),
         up=(0.0, c, -s), ortho=True, height=extent, width=extent,
     )
     return replace(scene, generator="quad", args=args, cameras={"probe": camera}, default_camera="probe")

@@ -314,10 +314,10 @@ def flicker_frames(session, scene, size: int, frames: int = FLICKER_FRAMES, d: f
 def measure_flicker(session, scene, size: int, frames: int = FLICKER_FRAMES, d: float = D_STEP,
                     repeats: int = 1) -> Flicker:
     """The flicker ratio of ``scene``; ``repeats`` independent texture regions are pooled side by side."""
-    from glintview.probe import REPEAT_SHIFT
+    from glintview.probe import repeat_shift
 
     o = scene.values["probe.uv_offset"]
-    seqs = [flicker_frames(session, scene.with_values({"probe.uv_offset": o + REPEAT_SHIFT * r}), size, frames, d)
+    seqs = [flicker_frames(session, scene.with_values({"probe.uv_offset": o + repeat_shift(scene.values) * r}), size, frames, d)
             for r in range(repeats)]
     return flicker_ratio(np.concatenate(seqs, axis=2), overlap_delta(d, scene.values["probe.tilt"]))
 
@@ -366,7 +366,7 @@ def transition_curve(session, base, size: int, extents: Sequence[float], target_
     the expected count N P_g stays that of ``base`` and the curve shows the
     level transitions alone, not the change of the count.
     """
-    from glintview.probe import REPEAT_SHIFT, repeats_for
+    from glintview.probe import repeat_shift, repeats_for
 
     v0 = base.values
     out = []
@@ -378,7 +378,7 @@ def transition_curve(session, base, size: int, extents: Sequence[float], target_
         m = ruler.model(scene.values, size)
         reps = repeats_for(m, size, target_se, most)
         o = scene.values["probe.uv_offset"]
-        images = [_ndf(session, scene.with_values({"probe.uv_offset": o + REPEAT_SHIFT * r}), size) for r in range(reps)]
+        images = [_ndf(session, scene.with_values({"probe.uv_offset": o + repeat_shift(scene.values) * r}), size) for r in range(reps)]
         f = ruler.measure(images, m)
         c = contrast_with_se(images, m.sigma)
         out.append(TransitionPoint(lod=continuous_lod(scene.values, size), extent=e, expected=m.expected,

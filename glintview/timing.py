@@ -125,6 +125,7 @@ class GpuTimer:
 
     def collect(self, wait: bool = False) -> None:
         """Move finished results into ``samples``; never blocks unless ``wait``."""
+        self.ctx.flush()  # without a flush a query's result may never become available
         available = ctypes.c_int(0)
         result = ctypes.c_uint64(0)
         for name, pending in self._pending.items():

@@ -50,13 +50,13 @@ def session(gl_session):
     s.close()
 
 
-def render_fullscreen(ctx, library, fragment: str, uniforms: dict, size=(256, 256)):
+def render_fullscreen(ctx, library, fragment: str, uniforms: dict, size=(256, 256), defines=None):
     """Draw ``fragment`` (a program of shaders/) over a float target; return its (H, W, 4) pixels."""
     import numpy as np
 
     from glintview.renderer import set_uniforms
 
-    handle = library.program("fullscreen.vert", fragment)
+    handle = library.program("fullscreen.vert", fragment, defines or {})
     set_uniforms(handle.program, uniforms)
     tex = ctx.texture(size, 4, dtype="f4")
     fbo = ctx.framebuffer([tex])

@@ -43,7 +43,8 @@ def mixture_pmf(n: float, p: float, kmax: int) -> np.ndarray:
 
 
 def draws(ctx, session, n, p, seed=1):
-    img = render_fullscreen(ctx, session.library, "tools/binomial.frag", {"uN": n, "uP": p, "uSeed": seed}, SIZE)
+    img = render_fullscreen(ctx, session.library, "tools/binomial.frag",
+                            {"uN": n, "uP": p, "uSeed": seed, "uQuantile": 0.0}, SIZE)  # 0: random quantiles
     return img[..., 0].ravel().astype(np.float64)
 
 
@@ -134,3 +135,14 @@ def test_no_fireflies_from_the_top_of_the_uniform_range(ctx, session):
         k = img[..., 0].max()
         exact = stats.binom.ppf(top, int(n), p)
         assert k <= exact + 2, (n, p, k, exact)
+
+
+def test_few_counts_step_down_where_the_walk_meets_the_normal_branch(ctx, session):
+    # As n p (1 - p) crosses 24 (n = 1000, p from 0.0245 to 0.0248) the sampler changes
+    # branch. With fixed random numbers a plain normal deviate stepped 44% of the counts
+    # down; the skew-corrected, rounded deviate 0.017% (11 of 65,536 draws, all in the
+    # far tails, where the quantile approximations part). 1% separates the two by far.
+    below = draws(ctx, session, 1000.0, 0.0245, seed=21)
+    above = draws(ctx, session, 1000.0, 0.0248, seed=21)
+    assert 1000 * 0.0245 * (1 - 0.0245) < 24 < 1000 * 0.0248 * (1 - 0.0248)
+    assert np.mean(above < below) < 0.01, np.mean(above < below)

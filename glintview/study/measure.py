@@ -18,7 +18,7 @@ import numpy as np
 
 from glintview import ruler, stability
 from glintview.errors import BadInput, WorkFailed
-from glintview.probe import REPEAT_SHIFT, ndf_ratio, repeats_for
+from glintview.probe import ndf_ratio, repeat_shift, repeats_for
 from glintview.study.points import COST_EXTENT, PARALLEL_MIN, CHART4_KEYS, COST_TILTS, FLICKER_CONFIGS, MID_TRANSITION, Settings, StudyPoint, _mirror_light, accuracy_sweep, count_sweep, offset_sweep, study_points
 from glintview.study.results import _jsonable, load_data
 from glintview.study.report import write_outputs
@@ -64,7 +64,7 @@ def _images(session, scene, size: int, target_se: float, repeats: int | None = N
     m = ruler.model(scene.values, size)
     reps = repeats or repeats_for(m, size, target_se, MOST_REPEATS)
     o = scene.values["probe.uv_offset"]
-    return m, [ndf_ratio(session, scene.with_values({"probe.uv_offset": o + REPEAT_SHIFT * r}), size) for r in range(reps)]
+    return m, [ndf_ratio(session, scene.with_values({"probe.uv_offset": o + repeat_shift(scene.values) * r}), size) for r in range(reps)]
 
 
 def measure_probe(session, scene, size: int, target_se: float, axis: str = "", changes: Mapping | None = None) -> dict:
@@ -288,6 +288,8 @@ def measure_costs(session, base, points: Sequence[StudyPoint], settings: Setting
             }
     finally:
         renderer.timer = saved
+        if hasattr(timer, "release"):
+            timer.release()  # a GPU timer's query objects
     return out, timer.kind
 
 

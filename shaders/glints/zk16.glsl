@@ -30,7 +30,10 @@ uniform int p_coverage;   // 0 weight, 1 count, 2 points
 uniform int p_level_blend; // 0 linear, 1 split
 uniform float p_level_bias;
 
-#define ZK16_MAX_CELLS_PER_LEVEL 96
+// The level is raised where a footprint would need more cells than this
+// (max anisotropy above 16, a negative level bias), so the cap is never what
+// decides which part of a footprint is counted.
+#define ZK16_MAX_CELLS_PER_LEVEL 192
 #define ZK16_MAX_POINTS 16  // points mode: cells with more reflecting microdetails use the count rule
 const uint ZK16_SEED = 0x2016u;
 
@@ -48,7 +51,8 @@ uint axis_key(uint x, int L, out int first_level) {
     }
     int tz = findLSB(x);
     first_level = L + tz;
-    return x >> uint(tz);
+    // arithmetic shift: a negative index -2j must give -j, its parent
+    return uint(int(x) >> tz);
 }
 
 uvec4 cell_random(uvec2 cell, int L) {
@@ -101,7 +105,8 @@ LevelSum zk16_level(Footprint f, int L, Biscale b, vec2 q, vec2 hv_cell, float s
     int x0 = int(floor(cc.x - hx));
     int x1 = int(floor(cc.x + hx));
     int visited = 0;
-    for (int ix = x0; ix <= x1; ++ix) {
+    bool capped = false;
+    for (int ix = x0; ix <= x1 && !capped; ++ix) {
         float xa = max(float(ix), cc.x - hx);
         float xb = min(float(ix + 1), cc.x + hx);
         float ya = cc.y + (xa - cc.x) * slope;
@@ -109,14 +114,17 @@ LevelSum zk16_level(Footprint f, int L, Biscale b, vec2 q, vec2 hv_cell, float s
         int y0 = int(floor(max(min(ya, yb) - thick, cc.y - hy)));
         int y1 = int(floor(min(max(ya, yb) + thick, cc.y + hy)));
         for (int iy = y0; iy <= y1; ++iy) {
-            if (visited >= ZK16_MAX_CELLS_PER_LEVEL) break;
-            ++visited;
             vec2 d = vec2(float(ix), float(iy)) + 0.5 - cc;
             float da = dot(d, e1);
             float db = dot(d, e2);
             float w = max(0.0, min(da + r, a) - max(da - r, -a)) * max(0.0, min(db + r, h) - max(db - r, -h))
                       * inv_cell_area;
-            if (w <= 0.0) continue;
+            if (w <= 0.0) continue;  // the square's projections bound the cell's: no overlap
+            if (visited >= ZK16_MAX_CELLS_PER_LEVEL) {
+                capped = true;
+                break;
+            }
+            ++visited;
             ivec2 off = swap ? ivec2(iy, ix) : ivec2(ix, iy);
             uvec2 cell = origin + uvec2(off);
             uvec4 rnd = cell_random(cell, L);
@@ -141,6 +149,7 @@ LevelSum zk16_level(Footprint f, int L, Biscale b, vec2 q, vec2 hv_cell, float s
                 // exact model, and as the footprint moves glints enter and
                 // leave it one by one, as microdetails do.
                 float kc = binomial_draw(n, b.p, u, round_r);
+                kc = floor(kc + u01(hr.y));  // the normal branch's count is not an integer: place whole points
                 float k = kc;
                 if (w < 0.9999) {
                     if (kc <= float(ZK16_MAX_POINTS)) {
@@ -175,6 +184,12 @@ LevelSum zk16_level(Footprint f, int L, Biscale b, vec2 q, vec2 hv_cell, float s
             s.cells += 1.0;
         }
     }
+    if (p_coverage == 2 && !capped) {
+        // points are counted against the exact rectangle, so the population
+        // they are drawn from is the rectangle's: N_mu A share (a fixed
+        // denominator; the cells' approximate coverages only guide the walk)
+        s.n = uDensity * f.area * share;
+    }
     return s;
 }
 
@@ -185,6 +200,15 @@ GlintResult glint_ndf(GlintInput g) {
     vec2 stretch = p_aniso_glints ? b.alpha_mu / sqrt(b.alpha_mu.x * b.alpha_mu.y) : vec2(1.0);
     Footprint f = footprint(g.uv, g.uvTile, g.duvdx, g.duvdy, stretch, uMaxAnisotropy);
     float lod = clamp(f.lod + p_level_bias, -31.0, 30.0);
+    // cells the fine level spans (at most 34 x 4 = 136 up to the talk's 16:1):
+    // beyond the cap (max anisotropy above 16, a negative level bias) move up
+    // by whole levels, keeping the blend fraction, rather than let the cap cut
+    // the footprint short
+    for (int i = 0; i < 8; ++i) {
+        float cs0 = exp2(floor(lod));
+        if ((f.major / cs0 + 2.0) * (f.minor / cs0 + 2.0) <= float(ZK16_MAX_CELLS_PER_LEVEL) || lod >= 29.0) break;
+        lod += 1.0;
+    }
     float L0 = floor(lod);
     float t = lod - L0;
     // paraboloid map of the half vector; near the normal a slope s is 2 q,

@@ -39,8 +39,9 @@ float normal_quantile(float u) {
     return 1.41421356237 * erfinv_(2.0 * u - 1.0);
 }
 
-// Above this variance n p (1 - p) a normal deviate replaces the exact walk:
-// its mean and variance are exact, and the walk would need > 60 steps.
+// Above this variance n p (1 - p) a skew-corrected normal deviate replaces
+// the exact walk: its mean and variance are exact, and the walk would need
+// more than 60 steps.
 #ifndef BINOMIAL_NORMAL_VARIANCE
 #define BINOMIAL_NORMAL_VARIANCE 24.0
 #endif
@@ -49,7 +50,8 @@ float normal_quantile(float u) {
 // K ~ Binomial(n, p) as a deterministic function of two uniforms:
 //  u  the quantile: for fixed u the count is non-decreasing in p and in n
 //     (the inverse CDF of a stochastically increasing family), so a slowly
-//     moving light or a growing coverage changes few counts;
+//     moving light or a growing coverage changes few counts; exactly so in
+//     the walk and in the normal branch, nearly so where they meet (below);
 //  r  rounds a non-integer n to floor(n + r), so E[K] = n p exactly for any
 //     real n >= 0, including n < 1 (a cell holding less than one microdetail
 //     on average is empty or holds one).
@@ -81,7 +83,16 @@ float binomial_draw(float n, float p, float u, float r) {
     float mean = n * p;
     float var = mean * (1.0 - p);
     if (var > BINOMIAL_NORMAL_VARIANCE) {
-        return max(0.0, mean + sqrt(var) * normal_quantile(u));
+        // Cornish-Fisher: the normal deviate plus the binomial's skewness term
+        // (1 - 2p)(z^2 - 1)/6, rounded to whole microdetails as the walk's
+        // counts are, so that the two branches nearly agree where they meet
+        // (with a plain normal deviate 44% of the counts step down as the
+        // variance crosses the switch, by up to 3; with this 0.02%, in the
+        // far tails: tests/test_binomial.py).
+        // Mean exact, variance exact plus the 1/12 of the rounding.
+        float z = normal_quantile(u);
+        float x = mean + sqrt(var) * z + (1.0 - 2.0 * p) * (z * z - 1.0) * (1.0 / 6.0);
+        return max(0.0, ceil(x - 0.5));
     }
     float m = floor(n + r);
     if (m < 0.5 || p <= 0.0) return 0.0;
