@@ -33,10 +33,19 @@ Footprint footprint(vec2 uv, ivec2 tile, vec2 duvdx, vec2 duvdy, vec2 stretch, f
     f.frac = clamp(vec2(p - fl), vec2(0.0), vec2(0.99999994));
     vec2 dx = duvdx / stretch;
     vec2 dy = duvdy / stretch;
-    float lx = length(dx);
-    float ly = length(dy);
-    float major = max(lx, ly);
-    f.dir = major > 0.0 ? (lx >= ly ? dx : dy) / major : vec2(1.0, 0.0);
+    // principal axes of the parallelogram (dx, dy): the eigenvectors of
+    // dx dx^T + dy dy^T. For a rectangle (dx orthogonal to dy) this is the
+    // longer side; for a sheared footprint (perspective, off-centre pixels)
+    // it is its true long direction, which the longer side is not.
+    float a = dot(vec2(dx.x, dy.x), vec2(dx.x, dy.x));
+    float c = dot(vec2(dx.y, dy.y), vec2(dx.y, dy.y));
+    float b = dx.x * dx.y + dy.x * dy.y;
+    float hd = 0.5 * (a - c);
+    float root = sqrt(hd * hd + b * b);
+    float l1 = 0.5 * (a + c) + root;
+    float major = sqrt(max(l1, 0.0));
+    vec2 v = abs(b) > 1e-30 * l1 ? vec2(b, l1 - a) : (a >= c ? vec2(1.0, 0.0) : vec2(0.0, 1.0));
+    f.dir = major > 0.0 ? normalize(v) : vec2(1.0, 0.0);
     float minor = major > 0.0 ? abs(dx.x * dy.y - dx.y * dy.x) / major : 0.0;
     minor = max(max(minor, major / max(max_aniso, 1.0)), 1e-30);
     f.major = max(major, minor);
