@@ -10,7 +10,9 @@ A method file defines ``GlintResult glint_ndf(GlintInput g)`` (the contract in
 
 Each ``@param`` becomes the parameter ``material.<method>.<name>`` (scene
 files: a ``[material.<method>]`` table), fed to the uniform ``p_<name>``
-(bool and choice as int: the choice's index). Adding a file adds a method:
+(bool and choice as int: the choice's index), or, with the option
+``define``, to the define ``P_<NAME>``: a program variant per value, for
+switches whose code should not ride along when it is off. Adding a file adds a method:
 the renderer, ``check``, the ruler, the viewer and the harness all list
 methods from here.
 """
@@ -77,10 +79,15 @@ def _parse_param(method: str, spec: str, where: str) -> Param:
         raise BadInput(f'{where}: @param: expected NAME KIND DEFAULT [range=LO:HI] [scale=log] [choices=A|B] "DOC"')
     pname, kind, default, *rest, doc = tokens
     options = {}
+    as_define = False
     for opt in rest:
         k, sep, v = opt.partition("=")
+        if opt == "define":
+            as_define = True
+            continue
         if not sep or k not in ("range", "scale", "choices", "unit"):
-            raise BadInput(f"{where}: @param {pname}: unknown option {opt!r}; expected range=, scale=, choices= or unit=")
+            raise BadInput(f"{where}: @param {pname}: unknown option {opt!r}; expected range=, scale=, choices=, unit= "
+                           f"or define")
         options[k] = v
     lo = hi = None
     if "range" in options:
@@ -100,7 +107,8 @@ def _parse_param(method: str, spec: str, where: str) -> Param:
     try:
         return Param(
             key=f"material.{method}.{pname}", kind=kind, default=value, doc=doc, lo=lo, hi=hi,
-            scale=options.get("scale", "linear"), unit=options.get("unit", ""), uniform=f"p_{pname}",
+            scale=options.get("scale", "linear"), unit=options.get("unit", ""),
+            uniform=None if as_define else f"p_{pname}", define=f"P_{pname.upper()}" if as_define else None,
             choices=choices,
         )
     except (AssertionError, BadInput) as e:

@@ -33,6 +33,7 @@ class Param:
     unit: str = ""
     uniform: str | None = None  # GLSL uniform fed from this value, if any
     choices: tuple[str, ...] = ()
+    define: str | None = None  # or a GLSL define: a program variant per value (code the GPU should not carry)
 
     def __post_init__(self):
         assert self.kind in KINDS, self.kind
@@ -110,6 +111,11 @@ class Param:
         except tomllib.TOMLDecodeError:
             value = text  # a bare word: a choice such as zk16
         return self.parse(value, where)
+
+    def define_value(self, value) -> int | float:
+        """The value as a define's text: bool and choice as int (the choice's index)."""
+        v = self.uniform_value(value)
+        return int(v) if isinstance(v, bool) else v
 
     def uniform_value(self, value):
         if self.kind == "bool":

@@ -18,12 +18,29 @@ class ProgramSpec:
         return f"{self.vertex} + {self.fragment}{extra}"
 
 
-def method_define(catalog: Catalog, method: str) -> dict:
-    return {"GLINT_METHOD": f'"{catalog.methods[method].relpath}"'}
+def method_define(catalog: Catalog, method: str, values=None) -> dict:
+    """The defines of a method's program: its file, and its define-switches at ``values`` (default: defaults)."""
+    out = {"GLINT_METHOD": f'"{catalog.methods[method].relpath}"'}
+    for p in catalog.methods[method].params:
+        if p.define:
+            out[p.define] = p.define_value(values[p.key] if values is not None else p.default)
+    return out
+
+
+def method_variants(catalog: Catalog, method: str) -> list[dict]:
+    """The default variant, and one per other value of each define-switch."""
+    variants = [method_define(catalog, method)]
+    for p in catalog.methods[method].params:
+        if p.define:
+            others = [c for c in p.choices if c != p.default] if p.kind == "choice" else \
+                     ([not p.default] if p.kind == "bool" else [])
+            for value in others:
+                variants.append({**variants[0], p.define: p.define_value(value)})
+    return variants
 
 
 def all_programs(catalog: Catalog) -> list[ProgramSpec]:
-    specs = [ProgramSpec("mesh.vert", "shade.frag", method_define(catalog, m)) for m in catalog.methods]
+    specs = [ProgramSpec("mesh.vert", "shade.frag", d) for m in catalog.methods for d in method_variants(catalog, m)]
     specs += [ProgramSpec("fullscreen.vert", "tools/footprint.frag", method_define(catalog, m)) for m in catalog.methods]
     specs += [
         ProgramSpec("mesh.vert", "depth.frag"),

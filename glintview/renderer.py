@@ -99,8 +99,9 @@ class Renderer:
         self.ldr = self.ctx.texture(size, 4, dtype="f1")
         self.ldr_fbo = self.ctx.framebuffer([self.ldr])
 
-    def shading_program(self, method: str):
-        return self.library.program("mesh.vert", "shade.frag", method_define(self.catalog, method))
+    def shading_program(self, method: str, values=None):
+        """The shading program of ``method``, in the variant its define-switches in ``values`` select."""
+        return self.library.program("mesh.vert", "shade.frag", method_define(self.catalog, method, values))
 
     def depth_program(self):
         return self.library.program("mesh.vert", "depth.frag")
@@ -170,7 +171,7 @@ class Renderer:
         size = size or scene.size
         ctx = self.ctx
         # programs first: a shader that fails to build must not cost the last picture
-        shade = self.shading_program(scene.values["material.method"])
+        shade = self.shading_program(scene.values["material.method"], scene.values)
         depth = self.depth_program()
         tonemap = self.tonemap_program()
         self.resize(size)

@@ -35,7 +35,7 @@ def measure(ctx, session, changes, angle, aspect=1.0, pixel=PIXEL, tile=(0, 0), 
     for r in range(repeats):
         uniforms["uTile"] = (tile[0] + 1000 * r, tile[1] + 700 * r)
         img = render_fullscreen(ctx, session.library, "tools/footprint.frag", uniforms, (size, size),
-                                method_define(session.catalog, v["material.method"]))
+                                method_define(session.catalog, v["material.method"], v))
         images.append(img[..., 0])
     h = np.array(HALF) / np.linalg.norm(HALF)
     p = ruler.reflect_probability(h, v["material.roughness"], v["material.micro_roughness"])

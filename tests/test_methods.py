@@ -59,3 +59,17 @@ def test_param_parsing_and_ranges():
         reg.parse_assignment("material.roughness")
     with pytest.raises(BadInput, match="did you mean material.roughness"):
         reg.parse_assignment("roughness=0.2")
+
+
+def test_define_switches_make_program_variants():
+    from glintview.programs import all_programs, method_define
+
+    cat = catalog(paths.shaders_root())
+    cov = cat.registry["material.zk16.coverage"]
+    assert cov.define == "P_COVERAGE" and cov.uniform is None
+    values = cat.registry.defaults().replace({"material.zk16.coverage": "points"})
+    assert method_define(cat, "zk16", values)["P_COVERAGE"] == 2
+    assert method_define(cat, "zk16")["P_COVERAGE"] == 1  # the default, count
+    shade = [s.defines.get("P_COVERAGE") for s in all_programs(cat) if s.fragment == "shade.frag"
+             and "zk16" in s.defines["GLINT_METHOD"]]
+    assert sorted(shade) == [0, 1, 2]  # `check` compiles every variant

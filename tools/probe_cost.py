@@ -34,7 +34,7 @@ with Session() as s:
         times = {"zk16": [], "smooth": []}
         for rep in range(7):
             for m in times:
-                timer.discard()
+                timer.clear()
                 s.renderer.render(scene.with_values({"material.method": m}), None, (size, size))
                 timer.collect()
                 if rep:  # the first frame compiles and warms up

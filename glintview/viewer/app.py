@@ -360,7 +360,7 @@ class Viewer:
             scene = replace(scene, cameras={**scene.cameras, VIEW_CAMERA: cam})
             method = scene.values["material.method"]
             needed = (
-                self.reloader.ensure(f"mesh.vert + shade.frag (glints/{method}.glsl)", lambda: r.shading_program(method)),
+                self.reloader.ensure(f"mesh.vert + shade.frag (glints/{method}.glsl)", lambda: r.shading_program(method, scene.values)),
                 self.reloader.ensure("mesh.vert + depth.frag", r.depth_program),
                 self.reloader.ensure("fullscreen.vert + tonemap.frag", r.tonemap_program),
             )
@@ -456,7 +456,7 @@ class Viewer:
         method = self.model.get("material.method", side)
         out = {}
         try:
-            handle = self.renderer.shading_program(method)
+            handle = self.renderer.shading_program(method, self.model.scene_for(side).values)
         except Exception:
             return out
         prog = handle.program

@@ -3,7 +3,7 @@
 // @param hv_jitter bool true "per-texture-cell random offset of the half-vector grid, so glints do not change all at once"
 // @param hv_scale float 1.0 range=0.125:8 scale=log "half-vector cell width in units of alpha_l"
 // @param aniso_glints bool true "stretch the texture grid by the meso-roughness anisotropy (glints follow brushing)"
-// @param coverage choice count choices=weight|count|points "partly covered cells: weight their counts (talk), count the covered share (exact variance), or place the reflecting microdetails and count those inside (exact variance and flicker)"
+// @param coverage choice count choices=weight|count|points define "partly covered cells: weight their counts (talk), count the covered share (exact variance), or place the reflecting microdetails and count those inside (exact variance and flicker)"
 // @param level_blend choice linear choices=linear|split "two levels: blend their estimates (talk; smears transitions) or split the footprint's microdetails between them (exact variance)"
 // @param level_bias float 0.0 range=-4:4 "shift of the level of detail: negative is finer and sparkier, positive smoother"
 //
@@ -26,7 +26,10 @@ uniform bool p_swizzle;
 uniform bool p_hv_jitter;
 uniform float p_hv_scale;
 uniform bool p_aniso_glints;
-uniform int p_coverage;   // 0 weight, 1 count, 2 points
+// P_COVERAGE (a define: the points rule's loop should not ride along when off): 0 weight, 1 count, 2 points
+#ifndef P_COVERAGE
+#define P_COVERAGE 1
+#endif
 uniform int p_level_blend; // 0 linear, 1 split
 uniform float p_level_bias;
 
@@ -140,7 +143,8 @@ LevelSum zk16_level(Footprint f, int L, Biscale b, vec2 q, vec2 hv_cell, float s
             uvec4 hr = pcg4d(uvec4(rnd.x, rnd.y, uint(hc.x), uint(hc.y)));
             float u = u01(hr.x);
             float round_r = u01(rnd.y);  // fixed per cell: the cell's own microdetail count
-            if (p_coverage == 2) {
+#if P_COVERAGE == 2
+            {
                 // The cell's reflecting microdetails, drawn for the whole
                 // cell, each at a fixed random place in it (seeded by the
                 // cell and half-vector cell, so they stay put as the
@@ -170,21 +174,26 @@ LevelSum zk16_level(Footprint f, int L, Biscale b, vec2 q, vec2 hv_cell, float s
                 }
                 s.k += k;
                 s.n += w * n;
-            } else if (p_coverage == 1) {
+            }
+#elif P_COVERAGE == 1
+            {
                 // count the microdetails inside the footprint only: a cell
                 // covered by w holds w n of them, so the footprint's total is
                 // Binomial(sum w n, P_g), the exact model's variance
                 float nw = w * n;
                 s.k += binomial_draw(nw, b.p, u, round_r);
                 s.n += nw;
-            } else {
+            }
+#else
+            {
                 s.k += w * binomial_draw(n, b.p, u, round_r);
                 s.n += w * n;
             }
+#endif
             s.cells += 1.0;
         }
     }
-    if (p_coverage == 2 && !capped) {
+    if (P_COVERAGE == 2 && !capped) {
         // points are counted against the exact rectangle, so the population
         // they are drawn from is the rectangle's: N_mu A share (a fixed
         // denominator; the cells' approximate coverages only guide the walk)
