@@ -10,6 +10,23 @@ REPO = Path(__file__).resolve().parent.parent
 FAILURES = REPO / "tests" / "failures"  # images written by tests that fail, for a look
 
 
+def save_failure_image(name: str, x) -> str:
+    """Write a measurement image (X = D~ / D_g) as a PNG under tests/failures/ and return its path.
+
+    Grey levels show X / (1 + X) (0 black, 1 mid-grey), so a smeared, biased
+    or patterned image can be seen at a glance when a statistical test fails.
+    """
+    import numpy as np
+    from PIL import Image
+
+    FAILURES.mkdir(exist_ok=True)
+    x = np.nan_to_num(np.asarray(x, dtype=np.float64), nan=0.0, posinf=1e30)
+    img = (255 * x / (1.0 + x)).clip(0, 255).astype(np.uint8)
+    path = FAILURES / f"{name}.png"
+    Image.fromarray(img[::-1] if img.ndim == 2 else img).save(path)
+    return str(path)
+
+
 @pytest.fixture(scope="session")
 def gl_session():
     from glintview import context

@@ -13,6 +13,7 @@ import math
 import numpy as np
 import pytest
 
+from conftest import save_failure_image
 from glintview import ruler
 from glintview.probe import measure_point, ndf_ratio
 
@@ -43,6 +44,11 @@ def _changes(c):
 def test_unbiased_on_the_probe(session, probe, changes, record_property):
     pt = measure_point(session, probe, _changes(changes), size=128)
     f = pt.figures
+    ok = f.finite and abs(f.bias) < 4 * f.bias_se and abs(f.bias) < 0.02
+    if not ok:  # leave the image behind for a look
+        name = "probe-" + "-".join(f"{k.split('.')[-1]}{v}" for k, v in changes.items()).replace(" ", "")
+        print("failure image:", save_failure_image(name or "probe-base",
+                                                   ndf_ratio(session, probe.with_values(_changes(changes)), 128)))
     record_property("contrast_ratio", f.contrast)
     record_property("bias", f.bias)
     print(f"N P_g = {pt.model.expected:.3g}: bias {f.bias:+.4f} +- {f.bias_se:.4f}, contrast {f.contrast:.3f}")
