@@ -55,8 +55,13 @@ def test_unbiased_on_the_probe(session, probe, changes, record_property):
     assert f.finite
     assert abs(f.bias) < 4 * f.bias_se, f"bias {f.bias:+.4f} beyond 4 standard errors ({f.bias_se:.4f})"
     assert abs(f.bias) < 0.02
-    # the contrast is reported, not judged here (the study charts it); it must be sane
-    assert 0.5 < f.contrast < 1.5
+    # The talk's linear blend of two levels lowers the contrast between whole
+    # levels to 0.80 at worst (study chart 3; 1.00 on a level) and no lower;
+    # without the swizzle it falls to 0.71, and a normal branch without the
+    # sqrt(2) to 0.71 in dense cells. The SE of a std ratio over these 16k-260k
+    # pixels is at most ~0.01 (0.02 with neighbour correlation): 0.75 to 1.05
+    # admits the method and rejects either defect.
+    assert 0.75 < f.contrast < 1.05, f.contrast
 
 
 def test_converges_to_the_smooth_brdf(session, probe):
@@ -131,5 +136,9 @@ def test_ruler_of_exact_draws_is_sound():
     images = [rng.binomial(300, 0.01, size=(128, 128)) / (300 * 0.01) for _ in range(4)]
     f = ruler.measure(images, m)
     assert abs(f.bias) < 4 * f.bias_se
-    assert abs(f.contrast - 1) < 5 * math.sqrt(1 / (2 * f.pixels)) * 3  # SE of a std ratio, with kurtosis slack
+    # SE of a sample std over n iid draws: sigma sqrt((kappa - 1) / (4 n)), with the
+    # binomial's kurtosis kappa = 3 + (1 - 6 p q) / (n_mu p q) (n_mu = 300 draws per pixel)
+    p, n_mu = m.P_g, m.N
+    kappa = 3 + (1 - 6 * p * (1 - p)) / (n_mu * p * (1 - p))
+    assert abs(f.contrast - 1) < 5 * math.sqrt((kappa - 1) / (4 * f.pixels))
     assert abs(f.zero_fraction_error) < 5 * math.sqrt(m.p_zero * (1 - m.p_zero) / f.pixels)

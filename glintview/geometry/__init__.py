@@ -23,16 +23,10 @@ def generator(name: str):
     return register
 
 
+@functools.cache
 def _load_builtin() -> None:
-    # Each module registers its generators on import.
-    from glintview.geometry import basic  # noqa: F401
-
-    for module in ("terrain", "dress", "car", "sponza"):
-        try:
-            __import__(f"glintview.geometry.{module}")
-        except ModuleNotFoundError as e:  # pragma: no cover - only while a scene module is absent
-            if e.name != f"glintview.geometry.{module}":
-                raise
+    # Each module registers its generators on import (once per process).
+    from glintview.geometry import basic, car, dress, sponza, terrain  # noqa: F401
 
 
 def names() -> list[str]:
@@ -81,6 +75,12 @@ def build(name: str, args: dict | None = None) -> Mesh:
     defaults spelled out share one mesh.
     """
     _load_builtin()
-    bound = inspect.signature(_GENERATORS[name]).bind(**(args or {}))
+    return _build(name, _full_args(name, tuple(sorted((args or {}).items()))))
+
+
+@functools.lru_cache(maxsize=64)
+def _full_args(name: str, given: tuple) -> tuple:
+    """The arguments with the defaults filled in; cached, since the renderer asks every frame."""
+    bound = inspect.signature(_GENERATORS[name]).bind(**dict(given))
     bound.apply_defaults()
-    return _build(name, tuple(sorted(bound.arguments.items())))
+    return tuple(sorted(bound.arguments.items()))

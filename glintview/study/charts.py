@@ -121,6 +121,17 @@ def _caption(fig, data: dict) -> None:
              f"git {str((data.get('git') or {}).get('commit') or '?')[:10]}", fontsize=6, color="0.4")
 
 
+def _finish(fig, data: dict, path: Path, title: str, dpi: int = 110, rect=(0, 0.02, 0.86, 0.96)) -> None:
+    """Title, caption (command, renderer, date, commit), layout, save, close: every chart alike."""
+    import matplotlib.pyplot as plt
+
+    fig.suptitle(title, fontsize=10)
+    _caption(fig, data)
+    fig.tight_layout(rect=rect)
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+
+
 def chart_cost_accuracy(data: dict, path: Path) -> None:
     import matplotlib.pyplot as plt
 
@@ -128,12 +139,8 @@ def chart_cost_accuracy(data: dict, path: Path) -> None:
     _cost_panels(data, fig, lambda p: _num(p["accuracy"]["summary"]["accuracy_error"]),
                  "summary accuracy error: mean over the sweep of |bias| + |ln contrast ratio|", True,
                  lambda p: f"{p['key']}: no glints (contrast 0, error inf)")
-    fig.suptitle("Chart 1: cost against accuracy (lower left is better; hollow: the fixed-density model does not apply)",
-                 fontsize=10)
-    _caption(fig, data)
-    fig.tight_layout(rect=(0, 0.02, 0.86, 0.96))
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _finish(fig, data, path, "Chart 1: cost against accuracy (lower left is better; hollow: the fixed-density model "
+            "does not apply)")
 
 
 def chart_cost_flicker(data: dict, path: Path) -> None:
@@ -146,12 +153,8 @@ def chart_cost_flicker(data: dict, path: Path) -> None:
                  lambda p: f"{p['key']}: no variance, no flicker ratio",
                  refs=((1.0, "exact model: 1", "-"),
                        (float(np.mean(reseed)) if reseed else 4.7, "per-pixel reseeding: mean 1/delta", "--")))
-    fig.suptitle("Chart 2: cost against temporal flicker (1 is the exact model; above: flicker; below: too smooth)",
-                 fontsize=10)
-    _caption(fig, data)
-    fig.tight_layout(rect=(0, 0.02, 0.86, 0.96))
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _finish(fig, data, path, "Chart 2: cost against temporal flicker (1 is the exact model; above: flicker; "
+            "below: too smooth)")
 
 
 _CHART3_LEFT = ("zk16", "zk16-noswizzle", "zk16-split", "zk16-split-noswizzle", "zk16-points-split", "zk16-weight",
@@ -200,12 +203,9 @@ def chart_transitions(data: dict, path: Path) -> None:
     exp = next((p["transition"]["expected"] for p in data["points"] if p["transition"].get("expected")), None)
     axes[0].set_ylabel("contrast ratio std(X) / sigma_exact", fontsize=9)
     axes[0].set_ylim(-0.05, 1.45)
-    fig.suptitle(f"Chart 3: level-transition smearing (extent swept over {data['settings']['transition_octaves']:g} "
-                 f"octaves, N P_g held at {_f(exp)}; band: +-1 standard error)", fontsize=10)
-    _caption(fig, data)
-    fig.tight_layout(rect=(0, 0.02, 1, 0.95))
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _finish(fig, data, path, f"Chart 3: level-transition smearing (extent swept over "
+            f"{data['settings']['transition_octaves']:g} octaves, N P_g held at {_f(exp)}; band: +-1 standard error)",
+            rect=(0, 0.02, 1, 0.95))
 
 
 def chart_count_offset(data: dict, path: Path) -> None:
@@ -257,11 +257,8 @@ def chart_count_offset(data: dict, path: Path) -> None:
     handles += [Line2D([], [], color="0.3", linestyle="-"), Line2D([], [], color="0.3", linestyle="--")]
     labels = [p["key"] for _, p in pts] + ["whole level (t = 0)", "mid-transition (t = 1/2)"]
     fig.legend(handles, labels, loc="center right", fontsize=7, frameon=False)
-    fig.suptitle("Chart 4: bias and contrast ratio against expected count and texture-coordinate offset", fontsize=10)
-    _caption(fig, data)
-    fig.tight_layout(rect=(0, 0.02, 0.86, 0.96))
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    _finish(fig, data, path, "Chart 4: bias and contrast ratio against expected count and texture-coordinate offset",
+            dpi=100)
 
 
 def write_charts(data: dict, out: Path) -> list[Path]:
