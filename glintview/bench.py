@@ -13,7 +13,7 @@ For each scene, camera and method (a *job*) the harness
 The timer is :func:`glintview.timing.timer_for`'s: GPU timer queries in a
 ring (read without stalling inside the measured loop) on a real GPU, wall
 time between two ``ctx.finish()`` calls on a software rasterizer
-(PLATFORM.md). Every row names the timer that produced it.
+(docs/platform.md). Every row names the timer that produced it.
 
 Ctrl-C during a run ends it: :func:`run` returns the rows measured so far
 with ``complete = False``, and the caller prints them.
@@ -43,7 +43,7 @@ from glintview.session import resolve_scene_path
 # ---------------------------------------------------------------- the paper
 
 PAPER_SOURCE = (
-    "shared/reference/paper-table.csv: Zirr & Kaplanyan, i3D 2016 talk; GeForce GTX 980, 1920x1080, "
+    "docs/paper-table.csv: Zirr & Kaplanyan, i3D 2016 talk; GeForce GTX 980, 1920x1080, "
     "maximum anisotropy 16x"
 )
 
@@ -59,7 +59,7 @@ class PaperRow:
         return {"isotropic": self.isotropic_ms, "grazing": self.grazing_ms}.get(camera)
 
 
-# Copied from ../shared/reference/paper-table.csv (not every checkout has ../shared).
+# The rows of docs/paper-table.csv (tests/test_bench.py checks that the two agree).
 PAPER: dict[str, PaperRow] = {
     "fullscreen": PaperRow("full-screen pass", 2, 0.9, 2.9),
     "snow": PaperRow("snow", 32_000, 2.5, 4.0),
@@ -495,6 +495,8 @@ def to_markdown(report: Report) -> str:
     if not report.complete:
         out.append(f"- **interrupted**: {len(report.rows)} of {report.planned} rows measured")
     out.append("")
+    if not report.rows:
+        return "\n".join(out + ["No row was measured.", ""])
 
     for method in glint_methods(report):
         ref = REFERENCE_METHOD if method != REFERENCE_METHOD and REFERENCE_METHOD in report.methods() else None

@@ -11,9 +11,10 @@ import os
 import importlib
 import pkgutil
 import sys
+import warnings
 
 from glintview import __version__, commands
-from glintview.errors import BadInput, WorkFailed
+from glintview.errors import BadInput, Notice, WorkFailed
 
 
 class _Parser(argparse.ArgumentParser):
@@ -41,12 +42,25 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _show_notice(message, category, filename, lineno, file=None, line=None, _default=warnings.showwarning):
+    if issubclass(category, Notice):
+        print(f"glintview: warning: {message}", file=sys.stderr, flush=True)
+    else:
+        _default(message, category, filename, lineno, file, line)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     if not (argv if argv is not None else sys.argv[1:]):
         parser.print_help(sys.stderr)
         return 2
-    args = parser.parse_args(argv)
+    with warnings.catch_warnings():
+        warnings.simplefilter("default", Notice)  # each notice once per command
+        warnings.showwarning = _show_notice
+        return _run(parser.parse_args(argv))
+
+
+def _run(args) -> int:
     try:
         return int(args._run(args) or 0)
     except BadInput as e:

@@ -14,3 +14,18 @@ class WorkFailed(Exception):
 
     The CLI prints it and exits with status 1.
     """
+
+
+class Notice(UserWarning):
+    """Something the user should know that does not stop the work: a broken method file left out,
+    a ``--set`` that has no effect.
+
+    Raised with :func:`notice` (``warnings.warn``: each message once per
+    command); the CLI prints it as ``glintview: warning: ...``.
+    """
+
+
+def notice(text: str) -> None:
+    import warnings
+
+    warnings.warn(text, Notice, stacklevel=2)

@@ -14,7 +14,8 @@ files: a ``[material.<method>]`` table), fed to the uniform ``p_<name>``
 ``define``, to the define ``P_<NAME>``: a program variant per value, for
 switches whose code should not ride along when it is off. Adding a file adds a method:
 the renderer, ``check``, the ruler, the viewer and the harness all list
-methods from here.
+methods from here. A file with a malformed declaration is reported
+(file:line) and left out; the other methods work as before.
 """
 
 from __future__ import annotations
@@ -41,28 +42,46 @@ class Method:
         return f"{METHOD_DIR}/{self.path.name}"
 
 
-def discover(shaders_root: Path) -> dict[str, Method]:
-    """Every method file under ``shaders_root/glints``, by name (the file's stem)."""
-    found = {}
-    for path in sorted((shaders_root / METHOD_DIR).glob("*.glsl")):
-        found[path.stem] = parse_method(path)
-    return found
+# The kinds a method's own switch can have (the core parameters have vectors too).
+KINDS = ("float", "int", "bool", "choice")
+_TRUE, _FALSE = ("true", "1", "yes", "on"), ("false", "0", "no", "off")
 
 
-def parse_method(path: Path) -> Method:
+def method_files(shaders_root: Path) -> list[Path]:
+    return sorted((shaders_root / METHOD_DIR).glob("*.glsl"))
+
+
+def discover(shaders_root: Path) -> tuple[dict[str, Method], dict[str, str]]:
+    """Every method file under ``shaders_root/glints``, by name (the file's stem), and the broken ones.
+
+    A file whose declarations cannot be read is left out and does not stop
+    the others: ``broken`` maps its name to the error (``file:line: ...``).
+    """
+    found, broken = {}, {}
+    for path in method_files(shaders_root):
+        try:
+            # named as shader errors name files: shaders/glints/NAME.glsl
+            found[path.stem] = parse_method(path, f"{shaders_root.name}/{METHOD_DIR}/{path.name}")
+        except BadInput as e:
+            broken[path.stem] = str(e)
+    return found, broken
+
+
+def parse_method(path: Path, label: str | None = None) -> Method:
+    """The method of one file; BadInput at ``label:line`` (default: the path) for a malformed declaration."""
     name = path.stem
     doc = ""
     params = []
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as e:
-        raise BadInput(f"{path}: cannot read method file: {e.strerror}") from e
+        raise BadInput(f"{label or path}: cannot read method file: {e.strerror}") from e
     for lineno, line in enumerate(text.splitlines(), 1):
         s = line.strip()
         if not s.startswith("//"):
             continue
         s = s[2:].strip()
-        where = f"{path}:{lineno}"
+        where = f"{label or path}:{lineno}"
         if s.startswith("@method"):
             doc = s[len("@method"):].strip()
         elif s.startswith("@param"):
@@ -78,6 +97,8 @@ def _parse_param(method: str, spec: str, where: str) -> Param:
     if len(tokens) < 4:
         raise BadInput(f'{where}: @param: expected NAME KIND DEFAULT [range=LO:HI] [scale=log] [choices=A|B] "DOC"')
     pname, kind, default, *rest, doc = tokens
+    if kind not in KINDS:
+        raise BadInput(f"{where}: @param {pname}: unknown kind {kind!r}; expected one of {', '.join(KINDS)}")
     options = {}
     as_define = False
     for opt in rest:
@@ -98,7 +119,9 @@ def _parse_param(method: str, spec: str, where: str) -> Param:
     choices = tuple(options["choices"].split("|")) if "choices" in options else ()
     value: object = default
     if kind == "bool":
-        value = default.lower() in ("true", "1", "yes", "on")
+        if default.lower() not in _TRUE + _FALSE:
+            raise BadInput(f"{where}: @param {pname}: default {default!r} is not a bool; expected true or false")
+        value = default.lower() in _TRUE
     elif kind in ("float", "int"):
         try:
             value = float(default) if kind == "float" else int(default)

@@ -196,6 +196,13 @@ class Registry:
     def _hint(self, key: str) -> str:
         if key == "render.size":
             return " for --set; the image size is --size WIDTHxHEIGHT (or render.size in a scene file)"
+        table = key.split(".", 1)[0]
+        if table == "camera":
+            return (" for --set: cameras are not parameters; pick a preset with --camera NAME "
+                    "(or edit the [camera.NAME] tables of the scene file; docs/scene-reference.md)")
+        if table in ("geometry", "scene"):
+            return (f" for --set: [{table}] is not a parameter table; edit it in the scene file "
+                    f"(docs/scene-reference.md)")
         same_leaf = [k for k in self._params if k.rsplit(".", 1)[-1] == key.rsplit(".", 1)[-1]]
         near = same_leaf or difflib.get_close_matches(key, list(self._params), n=1, cutoff=0.75)
         return f"; did you mean {near[0]}?" if near else ""

@@ -20,6 +20,8 @@ class ProgramSpec:
 
 def method_define(catalog: Catalog, method: str, values=None) -> dict:
     """The defines of a method's program: its file, and its define-switches at ``values`` (default: defaults)."""
+    if method not in catalog.methods:
+        catalog.check_method(method, "material.method")
     out = {"GLINT_METHOD": f'"{catalog.methods[method].relpath}"'}
     for p in catalog.methods[method].params:
         if p.define:

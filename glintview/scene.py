@@ -84,7 +84,71 @@ class Scene:
 
 
 _STRUCTURAL_TOP = {"scene", "geometry", "probe", "camera", "light", "material", "render"}
-_CAMERA_KEYS = {"position", "target", "up", "fov", "ortho", "height", "width"}
+
+
+@dataclass(frozen=True)
+class CameraKey:
+    """One key of a ``[camera.NAME]`` table: declared once, it validates and documents (docs/scene-reference.md)."""
+
+    name: str
+    kind: str  # "vec3", "number" or "bool"
+    default: object  # None: no default (required, or, for width, derived)
+    doc: str
+    lo: float | None = None
+    hi: float | None = None
+    required: bool = False
+
+    def expected(self) -> str:
+        if self.kind == "vec3":
+            return "[x, y, z]"
+        if self.kind == "bool":
+            return "true or false"
+        return f"a number in [{self.lo:g}, {self.hi:g}]"
+
+    def parse(self, value, key: str, where: str):
+        if self.kind == "vec3":
+            return _vec3(value, key, where)
+        if self.kind == "bool":
+            return _bool(value, key, where)
+        return _number(value, key, where, self.lo, self.hi)
+
+
+CAMERA_KEYS: dict[str, CameraKey] = {k.name: k for k in (
+    CameraKey("position", "vec3", None, "the eye, in world units", required=True),
+    CameraKey("target", "vec3", (0.0, 0.0, 0.0), "the point looked at (must differ from position)"),
+    CameraKey("up", "vec3", (0.0, 0.0, 1.0), "the image's up direction (must not be parallel to target - position)"),
+    CameraKey("fov", "number", 45.0, "perspective: vertical field of view, degrees", 1.0, 170.0),
+    CameraKey("ortho", "bool", False, "orthographic projection instead of perspective"),
+    CameraKey("height", "number", 2.0, "orthographic: world units the image height covers", 1e-9, 1e9),
+    CameraKey("width", "number", None, "orthographic: world units the image width covers (default: height x aspect)",
+              1e-9, 1e9),
+)}
+
+# The smallest angle between the view direction and ``up`` that still fixes
+# the image's roll: below it the look-at basis (cross(forward, up)) is noise.
+_MIN_UP_ANGLE_DEG = 0.01
+
+
+def check_camera(cam: Camera, where: str, key: str | None = None) -> None:
+    """Reject a camera whose view is undefined: eye on the target, or ``up`` along the view direction."""
+    key = key or f"camera.{cam.name}"
+    eye, target, up = (tuple(map(float, v)) for v in (cam.position, cam.target, cam.up))
+    forward = tuple(t - e for t, e in zip(target, eye))
+    dist = math.sqrt(sum(f * f for f in forward))
+    scale = max(1.0, *map(abs, eye), *map(abs, target))
+    if dist <= 1e-9 * scale:
+        raise BadInput(f"{where}: {key}.position, {key}.target: the eye is on the target ({list(eye)}); "
+                       f"expected two different points (the camera looks from position toward target)")
+    up_len = math.sqrt(sum(u * u for u in up))
+    if up_len == 0.0:
+        raise BadInput(f"{where}: {key}.up: expected a nonzero direction, got {list(up)}")
+    cos = sum(f * u for f, u in zip(forward, up)) / (dist * up_len)
+    if abs(cos) >= math.cos(math.radians(_MIN_UP_ANGLE_DEG)):
+        across = min(range(3), key=lambda i: abs(forward[i]))  # the world axis most across the view
+        hint = [1.0 if i == across else 0.0 for i in range(3)]
+        raise BadInput(f"{where}: {key}.up: {list(up)} is parallel to the view direction (target - position = "
+                       f"{[round(f, 6) for f in forward]}); expected a direction across the view, "
+                       f"for example {hint}")
 
 
 def load(path: str | os.PathLike, registry: Registry) -> Scene:
@@ -188,18 +252,15 @@ def _cameras(table: dict, where: str) -> tuple[dict[str, Camera], str]:
         if not isinstance(spec, dict):
             raise BadInput(f"{where}: {key}: expected a table [camera.{name}] with position, target, ...")
         for k in spec:
-            if k not in _CAMERA_KEYS:
-                raise BadInput(f"{where}: {key}.{k}: unknown key; expected one of {', '.join(sorted(_CAMERA_KEYS))}")
-        cams[name] = Camera(
-            name=name,
-            position=_vec3(spec.get("position"), f"{key}.position", where),
-            target=_vec3(spec.get("target", [0, 0, 0]), f"{key}.target", where),
-            up=_vec3(spec.get("up", [0, 0, 1]), f"{key}.up", where),
-            fov=_number(spec.get("fov", 45.0), f"{key}.fov", where, 1.0, 170.0),
-            ortho=_bool(spec.get("ortho", False), f"{key}.ortho", where),
-            height=_number(spec.get("height", 2.0), f"{key}.height", where, 1e-9, 1e9),
-            width=_number(spec["width"], f"{key}.width", where, 1e-9, 1e9) if "width" in spec else None,
-        )
+            if k not in CAMERA_KEYS:
+                raise BadInput(f"{where}: {key}.{k}: unknown key; expected one of {', '.join(CAMERA_KEYS)}")
+        for k in CAMERA_KEYS:
+            if CAMERA_KEYS[k].required and k not in spec:
+                raise BadInput(f"{where}: {key}.{k}: missing; expected {CAMERA_KEYS[k].expected()}")
+        v = {k: CAMERA_KEYS[k].parse(spec[k], f"{key}.{k}", where) for k in spec}
+        cam = Camera(name=name, **{k: v.get(k, CAMERA_KEYS[k].default) for k in CAMERA_KEYS})
+        check_camera(cam, where, key)
+        cams[name] = cam
     if default is None:
         default = next(iter(cams), "")
     elif not isinstance(default, str) or default not in cams:

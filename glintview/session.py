@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import difflib
 import os
 from pathlib import Path
 
@@ -20,8 +21,11 @@ def resolve_scene_path(name: str) -> Path:
     candidate = paths.scenes_root() / f"{name}.toml"
     if candidate.exists():
         return candidate
-    known = ", ".join(sorted(x.stem for x in paths.scenes_root().glob("*.toml")))
-    raise BadInput(f"{name}: no such scene file, nor a scene of that name in {paths.scenes_root()} ({known})")
+    known = scene_names()
+    near = difflib.get_close_matches(name, known, n=1, cutoff=0.6)
+    hint = f"; did you mean {near[0]}?" if near else ""
+    raise BadInput(f"{name}: no such scene file, nor a scene of that name in {paths.scenes_root()} "
+                   f"({', '.join(known)}){hint}")
 
 
 def scene_names() -> list[str]:
@@ -41,14 +45,22 @@ class Session:
     def registry(self):
         return self.catalog.registry
 
-    def load_scene(self, name: str, assignments=(), overrides: dict | None = None) -> scene_mod.Scene:
+    def load_scene(self, name: str, assignments=(), overrides: dict | None = None,
+                   method: str | None = None) -> scene_mod.Scene:
+        """Scene ``name`` with ``overrides``, then ``--set`` ``assignments``, then ``--method`` applied."""
         scene = scene_mod.load(resolve_scene_path(name), self.registry)
         changes = dict(overrides or {})
+        assigned = []
         for text in assignments:
             key, value = self.registry.parse_assignment(text)
             changes[key] = value
+            assigned.append(key)
+        if method is not None:
+            changes["material.method"] = self.catalog.check_method(method, "--method")
         where = f"{scene.label} with {' '.join('--set ' + a for a in assignments)}" if assignments else None
-        return scene.with_values(changes, where) if changes else scene
+        scene = scene.with_values(changes, where) if changes else scene
+        self.catalog.warn_inert(assigned, [scene.values["material.method"]], select="--method {}")
+        return scene
 
     def close(self) -> None:
         self.renderer.release()

@@ -29,13 +29,16 @@ void main() {
     // derivatives first, in uniform control flow
     vec2 duvdx = dFdx(vUv);
     vec2 duvdy = dFdy(vUv);
+    vec3 dpdx = dFdx(vPosition);
+    vec3 dpdy = dFdy(vPosition);
 
     vec3 n = normalize(vNormal);
     vec3 t = normalize(vTangent - n * dot(n, vTangent));
     vec3 b = cross(n, t);
     mat3 to_local = transpose(mat3(t, b, n));
 
-    vec3 wo = to_local * (uOrthographic ? -uCameraForward : normalize(uCameraPos - vPosition));
+    vec3 wo_world = uOrthographic ? -uCameraForward : normalize(uCameraPos - vPosition);
+    vec3 wo = to_local * wo_world;
     vec3 wi_world;
     vec3 radiance = uLightColor * uLightIntensity;
     if (uLightType == 0) {
@@ -49,7 +52,20 @@ void main() {
     vec3 wi = to_local * wi_world;
     vec3 wm = normalize(wo + wi);
 
+    // The interpolated (shading) normal may face away from the viewer or the
+    // light where the triangle itself faces both: at silhouettes and crests
+    // of a smooth mesh. The specular term then has no valid frame and is 0
+    // (the same for every method); the diffuse body does not depend on the
+    // view, and where the shading normal turns from the light it takes the
+    // cosine of the geometric normal (the triangle's own, turned toward the
+    // viewer, since a visible triangle faces it), so a lit surface is never
+    // black. Where both see the light nothing changes.
     bool lit = wo.z > 0.0 && wi.z > 0.0;
+    vec3 ng = cross(dpdx, dpdy);
+    float ng_len2 = dot(ng, ng);
+    ng = ng_len2 > 0.0 ? ng * inversesqrt(ng_len2) : n;
+    ng = dot(ng, wo_world) < 0.0 ? -ng : ng;
+    float diffuse_cos = wi.z > 0.0 ? wi.z : max(dot(ng, wi_world), 0.0);
     GlintResult r = glint_result(0.0);
     if (wm.z > 0.0 && (lit || uView != 0)) {
         r = glint_ndf(GlintInput(vUv, uUvTile, duvdx, duvdy, wo, wi, wm));
@@ -57,11 +73,11 @@ void main() {
 
     float value;
     if (uView == 0) {
-        vec3 color = vec3(0.0);
+        vec3 color = uDiffuse * INV_PI * radiance * diffuse_cos;
         if (lit) {
             vec3 F = fresnel_schlick(uF0, dot(wo, wm));
             float G = smith_G2(wo, wi, uRoughness);
-            color = (F * (G * r.D / (4.0 * wo.z * wi.z)) + uDiffuse * INV_PI) * radiance * wi.z;
+            color += F * (G * r.D / (4.0 * wo.z * wi.z)) * radiance * wi.z;
         }
         fragColor = vec4(color, 1.0);
         return;

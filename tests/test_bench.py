@@ -189,6 +189,18 @@ def test_ctrl_c_prints_what_was_measured(cli, monkeypatch):
     assert "interrupted" in err
 
 
+def test_ctrl_c_before_the_first_row_prints_no_empty_table(cli, monkeypatch):
+    def interrupt(*a, **k):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(bench, "measure", interrupt)
+    status, out, err = cli("fullscreen", *TINY)
+    assert status == 130
+    assert "0 of 4 rows measured" in out and "No row was measured." in out
+    assert "()" not in out and "/smooth" not in out and "| Scene |" not in out, out
+    assert "interrupted: 0 of 4 rows measured" in err
+
+
 class _DroppingTimer:
     """Records only every other section: stands in for a GPU timer whose ring was full."""
 
@@ -222,10 +234,8 @@ def test_missing_samples_are_topped_up_to_the_requested_frames(session):
 
 
 def test_the_papers_figures_match_the_reference_file():
-    """glintview/bench.py copies ../shared/reference/paper-table.csv; where that file exists, they agree."""
-    ref = paths.shaders_root().parent.parent / "shared" / "reference" / "paper-table.csv"
-    if not ref.exists():
-        pytest.skip(f"{ref} is not in this checkout")
+    """glintview/bench.py carries the rows of docs/paper-table.csv: they agree."""
+    ref = paths.shaders_root().parent / "docs" / "paper-table.csv"
     rows = list(csv.DictReader(l for l in ref.read_text().splitlines() if not l.startswith("#")))
     got = {(p.name, p.polys, p.isotropic_ms, p.grazing_ms) for p in bench.PAPER.values()}
     want = {(r["scene"], int(r["polys"]), float(r["isotropic_ms"]), float(r["grazing_ms"])) for r in rows}

@@ -224,3 +224,33 @@ def test_start_uses_view_defaults():
     assert args.scene == "fullscreen" and args.set == [] and args.frames is None
     assert view.options(args).scene == "fullscreen"
     assert view.options(view.defaults()).scene == view.default_scene()
+
+
+def test_a_method_file_dropped_in_while_running_is_listed(tmp_path):
+    shaders = tmp_path / "shaders"
+    shutil.copytree(REPO / "shaders", shaders)
+    mine = ('// @method A prototype: the smooth BRDF, scaled\n// @param gain float 1.0 range=0:4 "scale"\n'
+            '#include "lib/glint_api.glsl"\n#include "lib/beckmann.glsl"\nuniform float p_gain;\n'
+            'GlintResult glint_ndf(GlintInput g) { return glint_result(p_gain * beckmann_D(g.wm, uRoughness)); }\n')
+    s = script(tmp_path, [
+        {"do": "wait_frames", "n": 2},
+        {"do": "edit", "file": "glints/mine.glsl", "text": mine},  # a new file: a new method
+        {"do": "wait_reload"},
+        {"do": "set", "key": "material.method", "value": "mine"},
+        {"do": "set", "key": "material.mine.gain", "value": 0.5},
+        {"do": "wait_idle"},
+        {"do": "report", "path": "mine.json"},
+        {"do": "edit", "file": "glints/bad.glsl", "text": '// @param x floot 1 "typo"\n'},  # broken: left out
+        {"do": "wait_reload"},
+        {"do": "wait_frames", "n": 2},
+        {"do": "report", "path": "bad.json"},
+    ])
+    res = viewer(tmp_path, "fullscreen", "--shaders", shaders, "--script", s)
+    assert res.returncode == 1 and "shaders/glints/bad.glsl:1" in res.stderr, res.stderr  # ends on a broken file
+    mine_r, bad_r = (json.loads((tmp_path / n).read_text()) for n in ("mine.json", "bad.json"))
+    assert "mine" in mine_r["methods"] and mine_r["problems"] == [] and mine_r["render_error"] is None
+    assert mine_r["values"]["A"]["material.method"] == "mine" and mine_r["uniforms"]["A"]["p_gain"] == 0.5
+    assert mine_r["image"]["mean"] > 1.0
+    assert "bad" not in bad_r["methods"] and "mine" in bad_r["methods"]
+    assert [tuple(x) for p in bad_r["problems"] for x in p["locations"]] == [("shaders/glints/bad.glsl", 1)]
+    assert bad_r["image"]["sha1"] == mine_r["image"]["sha1"]  # the picture is unchanged

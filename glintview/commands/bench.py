@@ -10,16 +10,18 @@ paper's; CSV and JSON carry every figure. Ctrl-C prints what was measured.
 
 from __future__ import annotations
 
+import difflib
 import shlex
 import sys
 from pathlib import Path
+from typing import Sequence
 
 from glintview import bench, paths, timing
 from glintview.errors import BadInput
 from glintview.output import atomic_write_bytes
 from glintview.registry import catalog as make_catalog
 from glintview.scene import parse_size
-from glintview.session import Session
+from glintview.session import Session, scene_names
 
 NAME = "bench"
 HELP = "time each pass over the paper's scenes, cameras and methods; print the table"
@@ -35,7 +37,7 @@ def configure(p):
     p.add_argument("--frames", type=int, metavar="N", help="measured frames per row (default: 3 on a software rasterizer, 100 on a GPU)")
     p.add_argument("--warmup", type=int, metavar="N", help="warm-up frames per row, not measured (default: 1 software, 10 GPU)")
     p.add_argument("--method", action="extend", nargs="+", metavar="NAME",
-                   help=f"glint methods (default: {' '.join(bench.DEFAULT_METHODS)}); name scenes before it")
+                   help=f"glint methods (default: {' '.join(bench.DEFAULT_METHODS)}); scenes may follow the names")
     p.add_argument("--camera", action="extend", nargs="+", metavar="NAME",
                    help="camera presets (default: isotropic and grazing, where a scene has them)")
     p.add_argument("--format", choices=bench.FORMATS, help="md (default), csv or json; -o FILE.csv/.json implies it")
@@ -46,6 +48,25 @@ def configure(p):
                    help="override a parameter in every scene, e.g. material.density=1e8 (repeatable)")
     p.add_argument("--timer", choices=("auto", "wall", "gpu"), default="auto",
                    help="auto (default): GPU timer queries on a GPU, wall clock on a software rasterizer")
+
+
+def _is_scene(word: str) -> bool:
+    return word in scene_names() or word.endswith(".toml")
+
+
+def split_scenes(words: list[str] | None, known: Sequence[str]) -> tuple[list[str] | None, list[str]]:
+    """``--method zk16 snow``: the option's list swallows what follows it; give back the scenes.
+
+    The words from the first one that is not in ``known`` but names a scene
+    (in scenes/, or a .toml file) are scenes; an unknown word that is no
+    scene stays, for the option's own error.
+    """
+    if not words:
+        return words, []
+    for i, w in enumerate(words):
+        if w not in known and _is_scene(w):
+            return words[:i] or None, list(words[i:])
+    return words, []
 
 
 def open_session() -> Session:
@@ -65,11 +86,11 @@ def _output_format(args) -> tuple[Path | None, str]:
     return out, fmt or "md"
 
 
-def _command_line(args, scenes, methods, size, frames, warmup) -> str:
+def _command_line(args, scenes, methods, cameras, size, frames, warmup) -> str:
     words = ["glintview", "bench", *scenes, "--size", f"{size[0]}x{size[1]}", "--frames", str(frames),
              "--warmup", str(warmup), "--method", *methods]
-    if args.camera:
-        words += ["--camera", *args.camera]
+    if cameras:
+        words += ["--camera", *cameras]
     if args.max_anisotropy != bench.DEFAULT_MAX_ANISOTROPY:
         words += ["--max-anisotropy", f"{args.max_anisotropy:g}"]
     for s in args.set:
@@ -86,16 +107,24 @@ def run(args) -> int:
     if args.warmup is not None and args.warmup < 0:
         raise BadInput(f"--warmup {args.warmup}: expected 0 or more")
     out, fmt = _output_format(args)
-    scenes = args.scenes or list(bench.DEFAULT_SCENES)
-    methods = args.method or list(bench.DEFAULT_METHODS)
-
     # Everything the user named is checked before a context exists.
     catalog = make_catalog(paths.shaders_root())
+    method_words, after_methods = split_scenes(args.method, catalog.method_names)
+    cameras, after_cameras = split_scenes(args.camera, ())
+    scenes = [*args.scenes, *after_methods, *after_cameras] or list(bench.DEFAULT_SCENES)
+    methods = method_words or list(bench.DEFAULT_METHODS)
+    for m in methods:
+        near = difflib.get_close_matches(m, scene_names(), n=1, cutoff=0.6)
+        if m not in catalog.methods and m not in catalog.broken and near:
+            raise BadInput(f"--method {m}: neither a glint method ({', '.join(catalog.method_names)}) nor a scene; "
+                           f"did you mean the scene {near[0]}?")
+        catalog.check_method(m, "--method")
     overrides = {}
     for text in args.set:
         key, value = catalog.registry.parse_assignment(text)
         overrides[key] = value
-    jobs = bench.plan(catalog, scenes, methods, args.camera, overrides, args.max_anisotropy)
+    catalog.warn_inert(overrides, methods, select="--method {}")
+    jobs = bench.plan(catalog, scenes, methods, cameras, overrides, args.max_anisotropy)
 
     with open_session() as s:
         d_frames, d_warmup = bench.default_frames(s.ctx)
@@ -105,7 +134,7 @@ def run(args) -> int:
         try:
             report = bench.run(
                 s, jobs, size, frames, warmup, timer=timer, progress=bench.Progress(),
-                command=_command_line(args, scenes, methods, size, frames, warmup),
+                command=_command_line(args, scenes, methods, cameras, size, frames, warmup),
             )
         finally:
             if hasattr(timer, "release"):

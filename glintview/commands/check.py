@@ -17,6 +17,7 @@ from glintview import context, paths
 from glintview.glsl.errors import ShaderError
 from glintview.glsl.library import ShaderLibrary
 from glintview.glsl.preprocess import display, preprocess
+from glintview.methods import METHOD_DIR
 from glintview.programs import all_programs
 from glintview.registry import catalog as make_catalog
 
@@ -79,7 +80,11 @@ def run(args) -> int:
     finally:
         library.release()
         ctx.release()
+    for name, error in catalog.broken.items():  # left out of the programs above: say so here too
+        print(f"{'FAILED':>6}  {display(root, f'{METHOD_DIR}/{name}.glsl')} (method declarations; not compiled)")
+        print(f"        {error}")
     validator = "with glslangValidator" if shutil.which("glslangValidator") and not args.no_glslang else "driver only"
     total = len(all_programs(catalog))
-    print(f"{total - failures} of {total} programs compile ({validator})")
-    return 1 if failures else 0
+    broken = f"; {len(catalog.broken)} method file(s) left out" if catalog.broken else ""
+    print(f"{total - failures} of {total} programs compile ({validator}){broken}")
+    return 1 if failures or catalog.broken else 0

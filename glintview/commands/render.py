@@ -18,7 +18,7 @@ def configure(p):
     p.add_argument("-o", "--output", required=True, help="output file: .png (tonemapped) or .npy (linear float32)")
     p.add_argument("--size", help="WIDTHxHEIGHT (default: the scene's render.size)")
     p.add_argument("--camera", help="a camera preset of the scene (default: the scene's camera.default)")
-    p.add_argument("--method", help="glint method (shorthand for --set material.method=NAME)")
+    p.add_argument("--method", metavar="NAME", help="glint method, a file of shaders/glints/ (as --set material.method=NAME)")
     p.add_argument("--view", choices=views.NAMES, help="what to write (default: render.view, beauty)")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override a parameter by its scene key, e.g. material.density=1e8 (repeatable)")
@@ -28,8 +28,7 @@ def run(args) -> int:
     out = check_image_path(args.output)
     size = parse_size(args.size) if args.size else None
     with Session() as s:
-        extra = [f"material.method={args.method}"] if args.method else []
-        scene = s.load_scene(args.scene, [*args.set, *extra], {"render.view": args.view} if args.view else None)
+        scene = s.load_scene(args.scene, args.set, {"render.view": args.view} if args.view else None, args.method)
         scene.camera(args.camera)  # bad camera name: exit 2 before any GL work
         s.renderer.render(scene, args.camera, size)
         if out.suffix.lower() == ".png":

@@ -53,6 +53,16 @@ def run(args) -> int:
         s.renderer.render(scene)
         write_png(out, s.renderer.read_ldr())
     print(f"rendered {scene.label} headless: {out.resolve()}")
-    if has_viewer:
-        print("no display here: on a desktop, `make run` (or `.venv/bin/glintview view SCENE`) opens the viewer")
+    print(viewer_hint(args.headless, bool(os.environ.get("DISPLAY")), has_viewer))
     return 0
+
+
+def viewer_hint(headless: bool, display: bool, has_viewer: bool) -> str:
+    """Why the image was rendered headless, and how to get the viewer instead."""
+    if not has_viewer:
+        return "the viewer is not installed here (glintview.viewer is missing); rendered headless"
+    if headless and display:
+        return "headless as asked (--headless); without it, `make run` opens the viewer on this display"
+    if headless:
+        return "headless as asked (--headless); there is no display here either: on a desktop, `make run` opens the viewer"
+    return "no display here: on a desktop, `make run` (or `.venv/bin/glintview view SCENE`) opens the viewer"

@@ -1,4 +1,4 @@
-"""Measure a glint method against the exact model (ACCURACY.md) on the probe scene.
+"""Measure a glint method against the exact model (docs/accuracy.md) on the probe scene.
 
 One row per sweep point: the exact model's N, P_g and N P_g, and the
 measured bias (with its standard error from batch means), contrast ratio
@@ -18,6 +18,7 @@ HELP = "measure a method against the exact statistics on the probe scene"
 
 def configure(p):
     p.add_argument("--scene", default="probe", help="a probe scene (default: scenes/probe.toml)")
+    p.add_argument("--method", metavar="NAME", help="glint method, a file of shaders/glints/ (as --set material.method=NAME)")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a parameter (repeatable)")
     p.add_argument("--size", type=int, default=128, help="image width and height in pixels (default 128)")
     p.add_argument("--repeats", type=int, help="independent images per point (default: enough for a 0.4%% standard error)")
@@ -43,7 +44,8 @@ def run(args) -> int:
         raise BadInput(f"--repeats {args.repeats}: expected 1 to 64 images per point")
     with Session() as s:
         base = s.load_scene(args.scene, args.set, {"material.density_randomization": 0.0}
-                            if not any(a.startswith("material.density_randomization") for a in args.set) else None)
+                            if not any(a.startswith("material.density_randomization") for a in args.set) else None,
+                            args.method)
         if not base.is_probe:
             raise BadInput(f"{base.label}: stats needs a probe scene (a [probe] table)")
         progress = (lambda i, n: print(f"\r  point {i}/{n}", end="", file=sys.stderr, flush=True)) if sys.stderr.isatty() else None

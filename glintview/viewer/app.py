@@ -114,7 +114,7 @@ class Viewer:
         self.timer_kind = self.timers["A"].kind
         self.renderer = Renderer(self.ctx, self.library, self.catalog, timer=self.timers["A"])
         self.presenter = Presenter(self.ctx)
-        self.reloader = Reloader(self.library)
+        self.reloader = Reloader(self.library, catalog=self.catalog, on_catalog=self.adopt_catalog)
         self.refiner = Refiner(self.software, full_scale=self.opts.render_scale, continuous=self.opts.continuous)
         self.panel = Panel(self)
         self.runner = Runner(self.actions, self, str(self.opts.script)) if self.actions is not None else None
@@ -188,7 +188,7 @@ class Viewer:
             t0 = time.perf_counter()
             if reloaded:
                 for t in self.timers.values():
-                    t.discard()  # the first frame after a compile is unreliable on any timer (PLATFORM.md)
+                    t.discard()  # the first frame after a compile is unreliable on any timer (docs/platform.md)
             else:
                 t0 -= poll_s  # an ordinary poll (a few stat calls) is the viewer's own CPU time
             self.backend.process_inputs()
@@ -305,6 +305,22 @@ class Viewer:
             compare.draw_overlay(imgui.get_background_draw_list(), rect, m.divider, labels,
                                  hot or (self._drag is not None and self._drag[0] == "divider"))
         return self._drag is not None or bool(wheel)
+
+    # ============================================================ methods
+    def adopt_catalog(self, catalog) -> None:
+        """The method files changed (hot reload): list new methods, drop removed ones, new controls."""
+        from glintview.registry import keeping
+
+        in_use = {self.model.get("material.method", i) for i in range(len(SIDES))}
+        catalog = keeping(catalog, self.catalog, in_use)
+        self.catalog = catalog
+        self.registry = catalog.registry
+        self.renderer.catalog = catalog
+        gone = self.model.adopt(catalog.registry)
+        self.panel.methods_changed()
+        if gone:
+            self.panel.say(f"method file removed: {', '.join(gone)}; showing "
+                           f"{catalog.registry['material.method'].default}", False)
 
     # ============================================================ camera
     def select_camera(self, name: str) -> None:
@@ -483,6 +499,7 @@ class Viewer:
             "uniforms": {s: self._uniforms(i) for i, s in enumerate(SIDES)},
             "hints": dict(self.model.hints),
             "problems": problems,
+            "methods": self.catalog.method_names,
             "render_error": self.render_error,
             "gl_warning": self.gl_warning,
             "reloads": [{"program": e.program, "ok": e.ok, "compile_s": e.compile_s, "latency_s": e.latency_s,

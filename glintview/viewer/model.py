@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+from glintview.errors import BadInput
 from glintview.params import Registry, Values, check_constraints
 from glintview.scene import Scene
 
@@ -50,6 +51,34 @@ class ViewerModel:
         self.hints.clear()
         self._scenes: dict[int, tuple[int, Scene]] = {}
         self.touch()
+
+    def adopt(self, registry: Registry) -> list[str]:
+        """Take a new registry (the method files changed); returns the methods that are gone.
+
+        Values carry over where the new declaration accepts them; a new
+        switch takes its default, a removed one is dropped; a side whose
+        method is gone shows the default method.
+        """
+        self.registry = registry
+        defaults = registry.defaults()
+        gone: list[str] = []
+
+        def carry(values: Values) -> Values:
+            out = {}
+            for p in registry:
+                try:
+                    out[p.key] = p.parse(values[p.key], "viewer") if p.key in values else defaults[p.key]
+                except BadInput:
+                    out[p.key] = defaults[p.key]
+                    if p.key == "material.method":
+                        gone.append(values[p.key])
+            return Values(out)
+
+        self.scene = replace(self.scene, values=carry(self.scene.values), registry=registry)
+        self.values = [carry(v) for v in self.values]
+        self._scenes = {}
+        self.touch()
+        return list(dict.fromkeys(gone))
 
     def touch(self) -> None:
         self.revision += 1

@@ -61,6 +61,7 @@ def prepare(opts: Options) -> Prepared:
         changes[key] = value
     if changes:
         scene = scene.with_values(changes)
+    cat.warn_inert(changes, [scene.values["material.method"]])
     if opts.camera is not None:
         scene.camera(opts.camera)
     if opts.frames is not None and opts.frames < 1:
@@ -81,4 +82,5 @@ def prepare(opts: Options) -> Prepared:
         from glintview.viewer import script
 
         actions = script.load(opts.script)
+        script.check_keys(actions, registry, str(opts.script))
     return Prepared(opts, cat, scene, root, actions)

@@ -68,6 +68,11 @@ class Panel:
             self._sections = layout.sections(self.v.registry, key[0], key[1], values)
         return self._sections
 
+    def methods_changed(self) -> None:
+        """The registry changed (method files reloaded): lay the sections out again."""
+        self._sections_key = None
+        self._labels_px = None
+
     def say(self, text: str, ok: bool = True) -> None:
         self.message = (text, ok)
 

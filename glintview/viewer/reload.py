@@ -1,7 +1,12 @@
 """Hot reload in the running viewer: poll the shader library, report problems, time save-to-image.
 
 Every frame the viewer calls :meth:`Reloader.poll` (``ShaderLibrary.poll``
-stats each program's files at most every ``interval`` seconds). A broken
+stats each program's files at most every ``interval`` seconds). On the same
+path the method files (``glints/*.glsl``) are watched: a file added,
+removed or saved re-reads the catalog of methods (``registry.catalog``),
+handed to the viewer (``on_catalog``) so that a dropped-in method is listed
+and an edited ``// @param`` line becomes its control; a method file whose
+declarations are malformed is a problem with file:line, left out. A broken
 edit leaves the last good program serving and its error in
 ``handle.error``; a program that has never built (a method picked while its
 file is broken) is not cached by the library, so :meth:`Reloader.ensure`
@@ -21,6 +26,7 @@ from pathlib import Path
 
 from glintview.errors import BadInput
 from glintview.glsl.errors import ShaderError
+from glintview.methods import METHOD_DIR, method_files
 
 _LOCATION = re.compile(r"([\w./-]+\.(?:glsl|frag|vert)):(\d+)")
 
@@ -88,10 +94,55 @@ class _Failed:
     stamps: dict = field(default_factory=dict)
 
 
+METHODS_LABEL = f"{METHOD_DIR}/*.glsl (method files)"
+
+
+class MethodWatch:
+    """The method files of a shader tree: a new catalog when one is added, removed or saved."""
+
+    def __init__(self, root: Path, catalog):
+        self.root = Path(root)
+        self.catalog = catalog
+        self.error: str | None = None  # every method file unusable: the catalog is the last good one
+        self._stamps = self._scan()
+
+    def _scan(self) -> dict:
+        return {p: _stamp(p) for p in method_files(self.root)}
+
+    def poll(self):
+        """The new catalog if the method files changed (None if not); never raises for a bad file."""
+        from glintview.registry import catalog as make_catalog
+
+        stamps = self._scan()
+        if stamps == self._stamps:
+            return None
+        self._stamps = stamps
+        try:
+            self.catalog = make_catalog(self.root)
+        except BadInput as e:
+            self.error = str(e)
+            return None
+        self.error = None
+        return self.catalog
+
+    def newest_mtime(self) -> float | None:
+        return _newest_mtime(list(self._stamps))
+
+    def problems(self) -> list[Problem]:
+        out = [Problem(f"{METHOD_DIR}/{name}.glsl", msg) for name, msg in self.catalog.broken.items()]
+        if self.error:
+            out.append(Problem(METHODS_LABEL, self.error))
+        return out
+
+
 class Reloader:
-    def __init__(self, library, interval: float = 0.05):
+    def __init__(self, library, interval: float = 0.05, catalog=None, on_catalog=None):
+        """``catalog``: the methods at start; ``on_catalog(new)`` is called when the method files change."""
         self.library = library
         self.interval = interval
+        self.methods = MethodWatch(library.root, catalog) if catalog is not None else None
+        self.on_catalog = on_catalog
+        self._next_scan = 0.0
         self.events: deque[ReloadEvent] = deque(maxlen=50)
         self._failed: dict[str, _Failed] = {}
         self._retry: dict[str, tuple[float, float | None]] = {}  # key -> (detected, saved) of a change to retry on
@@ -115,6 +166,22 @@ class Reloader:
                                  detected=started)
                 self.events.append(ev)
                 if ev.ok:
+                    self._awaiting.append(ev)
+                    changed = True
+        if self.methods is not None and time.monotonic() >= self._next_scan:
+            self._next_scan = time.monotonic() + self.interval
+            before = (self.methods.catalog, self.methods.error)
+            t1 = time.perf_counter()
+            new = self.methods.poll()
+            if (self.methods.catalog, self.methods.error) != before:
+                if new is not None and self.on_catalog is not None:
+                    self.on_catalog(new)
+                error = "\n".join(p.message for p in self.methods.problems()) or None
+                ev = ReloadEvent(time.time(), METHODS_LABEL, new is not None, time.perf_counter() - t1,
+                                 self.methods.newest_mtime(), error=error, detected=started)
+                self.events.append(ev)
+                self.news += 1
+                if new is not None:
                     self._awaiting.append(ev)
                     changed = True
         for key, failed in list(self._failed.items()):
@@ -164,7 +231,8 @@ class Reloader:
 
     # ------------------------------------------------------------ reading
     def problems(self) -> list[Problem]:
-        out = [Problem(label(h), h.error) for h in self.library.handles if h.error]
+        out = self.methods.problems() if self.methods is not None else []
+        out += [Problem(label(h), h.error) for h in self.library.handles if h.error]
         out += [Problem(key, f.error) for key, f in self._failed.items()]
         return out
 

@@ -117,6 +117,8 @@ def parse(data, where: str) -> list[Action]:
         for k in args:
             if k not in required and k not in optional:
                 raise BadInput(f"{where}: action {i} ({do}): unknown field {k!r}; expected {', '.join(required + optional) or 'none'}")
+        if "key" in args and not isinstance(args["key"], str):
+            raise BadInput(f"{where}: action {i} ({do}): key must be a parameter key (a string), got {args['key']!r}")
         frame = raw.get("frame")
         if frame is not None and (isinstance(frame, bool) or not isinstance(frame, int) or frame < 0):
             raise BadInput(f"{where}: action {i} ({do}): frame must be a whole number >= 0, got {frame!r}")
@@ -141,6 +143,27 @@ def parse(data, where: str) -> list[Action]:
             raise BadInput(f"{where}: action {i} (screenshot): what must be \"window\" or \"scene\"")
         out.append(Action(i, do, args, frame))
     return out
+
+
+KEYED = ("set", "slider", "drag")  # the actions that name a parameter
+
+
+def check_keys(actions: list[Action], registry, where: str) -> None:
+    """Every parameter key the script names must exist, before a window opens (exit 2).
+
+    A method's own switch may name a method that the script itself creates
+    (an ``edit`` of ``glints/NAME.glsl``): that one is checked when it runs.
+    """
+    created = {Path(a.args["file"]).stem for a in actions
+               if a.do == "edit" and Path(a.args["file"]).parent.as_posix() == "glints"}
+    for a in actions:
+        if a.do not in KEYED:
+            continue
+        key = a.args["key"]
+        parts = str(key).split(".")
+        if len(parts) == 3 and parts[0] == "material" and parts[1] in created:
+            continue
+        registry.get(key, a.where(where))
 
 
 def write_atomic(path: Path, text: str) -> None:
@@ -191,7 +214,10 @@ class Runner:
                 self.log.append(f"frame {frame}: {a.do} done")
             except ScriptFailed:
                 raise
-            except (BadInput, WorkFailed, OSError, ValueError, KeyError) as e:
+            except BadInput as e:  # a key or value of the script: bad input (exit 2), its location said once
+                where = a.where(self.where)
+                raise BadInput(str(e) if str(e).startswith(where) else f"{where}: {e}") from e
+            except (WorkFailed, OSError, ValueError, KeyError) as e:
                 raise ScriptFailed(f"{a.where(self.where)}: {e}") from e
 
     # ------------------------------------------------------------ actions
