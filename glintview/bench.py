@@ -5,10 +5,14 @@ For each scene, camera and method (a *job*) the harness
 1. renders the ``cells`` view once with no timer (this also compiles the
    method's program and uploads the mesh, so neither lands in a timed frame)
    and reads back the texture cells evaluated per pixel;
-2. renders ``warmup`` beauty frames with the timer, then drops their samples;
+2. renders warm-up beauty frames with the timer, at least ``warmup`` of them
+   and for at least ``warmup_s`` seconds (a GPU's clocks take a while to
+   ramp up), then drops their samples;
 3. renders ``frames`` beauty frames and keeps, per pass (``depth``,
    ``shade``, ``tonemap``: the renderer's ``timer.section`` names), every
-   sample, reported as minimum, median and maximum in ms.
+   sample, reported as minimum, median and maximum in ms. Frames the timer
+   could not count (a GPU timer's full query ring: ``untimed``; the first
+   frame of a program: it compiles) are made up by extra frames.
 
 The timer is :func:`glintview.timing.timer_for`'s: GPU timer queries in a
 ring (read without stalling inside the measured loop) on a real GPU, wall
@@ -33,7 +37,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Sequence
 
-from glintview import __version__, context, timing
+from glintview import __version__, context, egl, timing
 from glintview.errors import BadInput, WorkFailed
 from glintview.renderer import PASSES, NullTimer
 from glintview.registry import Catalog
@@ -75,6 +79,9 @@ DEFAULT_SIZE = (1920, 1080)
 # (measured frames, warm-up frames) per row when not given: a software
 # rasterizer takes seconds per full-HD frame, a GPU milliseconds.
 DEFAULT_FRAMES = {"software": (3, 1), "gpu": (100, 10)}
+# least warm-up time per row: a GPU's clocks ramp up over a fraction of a second (ten frames are
+# about 10 ms); a software rasterizer's one warm-up frame takes longer than this anyway
+DEFAULT_WARMUP_S = {"software": 0.0, "gpu": 0.5}
 DEFAULT_MAX_ANISOTROPY = 16.0
 REFERENCE_METHOD = "smooth"  # the BRDF the glints converge to: the "zk16/smooth" column
 TABLE_PASS = "shade"  # the pass whose median is the table's "ms"
@@ -132,6 +139,8 @@ class Row:
     cells_mean: float  # texture cells per covered pixel (cells view)
     cells_max: float
     coverage: float  # fraction of the image the mesh covers
+    warmup_s: float = 0.0  # seconds the warm-up frames took
+    untimed: int = 0  # passes of the measured frames that found the query ring full (made up by extra frames)
 
     @property
     def paper(self) -> PaperRow | None:
@@ -249,7 +258,7 @@ def git_commit(repo: Path | None = None) -> tuple[str | None, bool | None]:
 
 
 def metadata(ctx, size, frames: int, warmup: int, timer_kind: str, command: str | None = None,
-             max_anisotropy: float | None = None) -> dict:
+             max_anisotropy: float | None = None, warmup_s: float = 0.0, warnings: Sequence[str] = ()) -> dict:
     gl = context.info(ctx)
     commit, dirty = git_commit()
     return {
@@ -259,11 +268,14 @@ def metadata(ctx, size, frames: int, warmup: int, timer_kind: str, command: str 
         "gl_version": gl.version,
         "vendor": gl.vendor,
         "software_renderer": gl.is_software,
+        "egl": egl.current(),  # vendor, version and device of the EGL display (None in a window)
         "timer": timer_kind,
+        "warnings": list(warnings),
         "width": int(size[0]),
         "height": int(size[1]),
         "frames": int(frames),
         "warmup": int(warmup),
+        "warmup_s": float(warmup_s),
         "max_anisotropy": max_anisotropy,
         "date": datetime.datetime.now().astimezone().isoformat(timespec="seconds"),
         "git_commit": commit,
@@ -297,8 +309,8 @@ class Progress:
         self._row_t0 = time.perf_counter()
         self._status("cells view")
 
-    def frame(self, phase: str, i: int, n: int) -> None:
-        self._status(f"{phase} {i}/{n}")
+    def frame(self, phase: str, i: int, n: int | None = None) -> None:
+        self._status(f"{phase} {i}/{n}" if n else f"{phase} {i}")
 
     def _status(self, what: str) -> None:
         if self.tty:
@@ -308,7 +320,9 @@ class Progress:
     def end_row(self, row: Row) -> None:
         med = row.median()
         what = f"{TABLE_PASS} {_ms(med)} ms median of {len(row.passes[TABLE_PASS].samples_ms)}" if med else "no samples"
-        line = f"{self._head}: {what}, cells {row.cells_mean:.1f} ({row.timer}; {self._elapsed(self._row_t0)})"
+        untimed = f", {row.untimed} passes untimed (ring full)" if row.untimed else ""
+        line = (f"{self._head}: {what}, cells {row.cells_mean:.1f}{untimed} ({row.timer}; "
+                f"{self._elapsed(self._row_t0)})")
         if self.tty:
             self.stream.write(f"\r\x1b[K{line}\n")
         else:
@@ -346,8 +360,11 @@ def cells_figures(renderer) -> tuple[float, float, float]:
 
 
 def measure(session, job: Job, size: tuple[int, int], frames: int, warmup: int, timer,
-            progress: Progress | None = None) -> Row:
+            progress: Progress | None = None, warmup_s: float = 0.0) -> Row:
     """One row: the cells view (untimed), warm-up frames, then ``frames`` timed frames."""
+    history = getattr(timer, "history", None)
+    if history is not None and frames > history:
+        raise BadInput(f"--frames {frames}: more than the timer keeps ({history} samples per pass)")
     r = session.renderer
     saved = r.timer
     try:
@@ -356,26 +373,37 @@ def measure(session, job: Job, size: tuple[int, int], frames: int, warmup: int, 
         r.render(job.scene.with_values({"render.view": "cells"}), job.camera, size)
         cells_mean, cells_max, coverage = cells_figures(r)
         r.timer = timer
-        for i in range(warmup):
+        # Warm-up: at least `warmup` frames and `warmup_s` seconds (a GPU's clocks ramp up).
+        t0, done = time.perf_counter(), 0
+        while done < warmup or time.perf_counter() - t0 < warmup_s:
+            done += 1
             if progress:
-                progress.frame("warm-up", i + 1, warmup)
+                progress.frame("warm-up", done, warmup if warmup_s <= 0 else None)
             r.render(job.scene, job.camera, size)
             timer.collect(wait=False)
-        timer.clear()
+        timer.clear()  # waits for the warm-up's results in flight, then drops them
+        warm_s = time.perf_counter() - t0
+        untimed0 = getattr(timer, "untimed", 0)
         for i in range(frames):
             if progress:
                 progress.frame("frame", i + 1, frames)
             r.render(job.scene, job.camera, size)
             timer.collect(wait=False)  # never waits: a GPU keeps running ahead
         timer.collect(wait=True)
-        # A GPU timer may leave a frame untimed (ring full, or the first result
-        # after a compile dropped): top up to the requested count.
+        untimed = getattr(timer, "untimed", 0) - untimed0
+        # Frames the timer did not count (ring full; the first frame of a program when
+        # there was no warm-up): top up to the requested count, one frame at a time.
         wanted = [p for p in PASSES if p in timer.samples] or [TABLE_PASS]
         extra = 0
         while extra < frames + 8 and any(len(timer.samples.get(p, ())) < frames for p in wanted):
             r.render(job.scene, job.camera, size)
             timer.collect(wait=True)
             extra += 1
+        short = {p: len(timer.samples.get(p, ())) for p in wanted if len(timer.samples.get(p, ())) < frames}
+        if short:
+            raise WorkFailed(f"{job.label}: the timer ({timer.kind}) counted only "
+                             + ", ".join(f"{n} {p}" for p, n in short.items())
+                             + f" of {frames} frames after {extra} extra frames")
         order = list(PASSES) + sorted(p for p in timer.samples if p not in PASSES)
         passes = {p: PassStats(list(timer.samples[p])[-frames:]) for p in order if timer.samples.get(p)}
         timer.clear()
@@ -386,8 +414,8 @@ def measure(session, job: Job, size: tuple[int, int], frames: int, warmup: int, 
         raise WorkFailed(f"{job.label}: the timer recorded no {TABLE_PASS!r} pass")
     return Row(
         scene=job.scene.name, camera=job.camera, method=job.method, polys=job.scene.mesh().triangle_count,
-        timer=timer.kind, size=tuple(size), frames=frames, warmup=warmup, passes=passes,
-        cells_mean=cells_mean, cells_max=cells_max, coverage=coverage,
+        timer=timer.kind, size=tuple(size), frames=frames, warmup=done, passes=passes,
+        cells_mean=cells_mean, cells_max=cells_max, coverage=coverage, warmup_s=warm_s, untimed=untimed,
     )
 
 
@@ -396,30 +424,60 @@ def default_frames(ctx) -> tuple[int, int]:
     return DEFAULT_FRAMES["software" if context.info(ctx).is_software else "gpu"]
 
 
+def default_warmup_s(ctx) -> float:
+    """Least warm-up seconds per row for this renderer."""
+    return DEFAULT_WARMUP_S["software" if context.info(ctx).is_software else "gpu"]
+
+
+def warnings_for(ctx, timer, device_named: str = "") -> list[str]:
+    """What the reader of the table must know about where it was measured: a GPU expected but a software
+    rasterizer used, a timer that is not the one asked for, or one that does not measure rasterisation."""
+    gl = context.info(ctx)
+    out = []
+    if getattr(timer, "warning", None):
+        out.append(timer.warning)
+    if gl.is_software:
+        why = ([device_named] if device_named else []) + context.gpu_hints()
+        if why:
+            shown = egl.current()
+            devices = "; ".join(shown["devices"]) if shown and shown.get("devices") else "unknown"
+            out.append(f"a GPU was expected ({', '.join(why)}) but the renderer is {gl.renderer} (EGL devices: "
+                       f"{devices}): is the GPU's EGL vendor file (NVIDIA: 10_nvidia.json) on "
+                       f"__EGL_VENDOR_LIBRARY_FILENAMES or in /usr/share/glvnd/egl_vendor.d?")
+        if timer.kind == timing.GPU_ON_SOFTWARE:
+            out.append("GPU timer queries on a software rasterizer do not measure rasterisation "
+                       "(PLATFORM.md: 30 to 250 times low): these figures test the GPU path, they are not timings")
+    return out
+
+
 def run(session, jobs: Sequence[Job], size: tuple[int, int] = DEFAULT_SIZE, frames: int | None = None,
         warmup: int | None = None, timer=None, progress: Progress | None = None,
-        command: str | None = None) -> Report:
+        command: str | None = None, warmup_s: float | None = None, warnings: Sequence[str] | None = None) -> Report:
     """Measure every job; Ctrl-C ends the run early with what was measured (``complete = False``).
 
-    ``frames``, ``warmup``: None for :func:`default_frames`; ``timer``: None
-    for :func:`glintview.timing.timer_for` (released at the end).
+    ``frames``, ``warmup``, ``warmup_s``: None for :func:`default_frames` and
+    :func:`default_warmup_s`; ``timer``: None for
+    :func:`glintview.timing.timer_for` (released at the end); ``warnings``:
+    None for :func:`warnings_for` (the report carries them).
     """
     d_frames, d_warmup = default_frames(session.ctx)
     frames = d_frames if frames is None else frames
     warmup = d_warmup if warmup is None else warmup
-    if frames < 1 or warmup < 0:
-        raise BadInput("--frames must be at least 1 and --warmup at least 0")
+    warmup_s = default_warmup_s(session.ctx) if warmup_s is None else warmup_s
+    if frames < 1 or warmup < 0 or not warmup_s >= 0:
+        raise BadInput("--frames must be at least 1, --warmup and --warmup-time at least 0")
     own_timer = timer is None
-    timer = timer or timing.timer_for(session.ctx)
+    timer = timer or timing.timer_for(session.ctx, history=max(timing.HISTORY, frames))
+    warnings = warnings_for(session.ctx, timer) if warnings is None else list(warnings)
     anisotropies = {j.scene.values["material.max_anisotropy"] for j in jobs}
     report = Report(meta=metadata(session.ctx, size, frames, warmup, timer.kind, command,
-                                  anisotropies.pop() if len(anisotropies) == 1 else None),
+                                  anisotropies.pop() if len(anisotropies) == 1 else None, warmup_s, warnings),
                     planned=len(jobs))
     try:
         for i, job in enumerate(jobs):
             if progress:
                 progress.start_row(i, len(jobs), job)
-            row = measure(session, job, size, frames, warmup, timer, progress)
+            row = measure(session, job, size, frames, warmup, timer, progress, warmup_s)
             report.rows.append(row)
             if progress:
                 progress.end_row(row)
@@ -432,6 +490,7 @@ def run(session, jobs: Sequence[Job], size: tuple[int, int] = DEFAULT_SIZE, fram
             except Exception:  # a context in a bad state after Ctrl-C: the queries go with it
                 pass
     report.meta["complete"] = report.complete
+    report.meta["untimed"] = sum(r.untimed for r in report.rows)
     if progress:
         progress.finish(report)
     return report
@@ -484,12 +543,24 @@ def to_markdown(report: Report) -> str:
         " (with uncommitted changes)" if m.get("git_dirty") else "")
     kind = "software rasterizer" if m.get("software_renderer") else "GPU"
     aniso = f", max anisotropy {m['max_anisotropy']:g}" if m.get("max_anisotropy") else ""
+    warm = f" (and at least {m['warmup_s']:g} s)" if m.get("warmup_s") else ""
     out += [
         f"- renderer: {m['renderer']} ({kind}); {m['gl_version']}",
+    ]
+    if m.get("egl"):
+        e = m["egl"]
+        device = e["device"]["index"] if e.get("device") else "?"
+        listed = "; ".join(e["devices"]) if e.get("devices") else "?"
+        out.append(f"- EGL: {e.get('vendor')} {e.get('version')}, device {device} (devices: {listed})")
+    out += [
         f"- timer: {m['timer']}",
-        f"- size: {m['width']}x{m['height']}, {m['frames']} frames after {m['warmup']} warm-up{aniso}",
+        f"- size: {m['width']}x{m['height']}, {m['frames']} frames after {m['warmup']} warm-up{warm}{aniso}",
         f"- date: {m['date']}; commit: {commit_text}",
     ]
+    if m.get("untimed"):
+        out.append(f"- untimed: {m['untimed']} passes found the query ring full (made up by extra frames)")
+    for w in m.get("warnings", ()):
+        out.append(f"- **warning**: {w}")
     if m.get("command"):
         out.append(f"- command: `{m['command']}`")
     if not report.complete:
@@ -564,6 +635,7 @@ def row_dict(report: Report, r: Row) -> dict:
         "paper_scene": paper.name if paper else None, "paper_polys": paper.polys if paper else None,
         "paper_ms": paper.ms(r.camera) if paper else None,
         "timer": r.timer, "width": r.size[0], "height": r.size[1], "frames": r.frames, "warmup": r.warmup,
+        "warmup_s": r.warmup_s, "untimed": r.untimed,
         "passes": {p: s.as_dict() for p, s in r.passes.items()},
         "table_ms": r.median(), "total_median_ms": r.total_median_ms,
         "vs_reference": report.vs_reference(r), "vs_isotropic": report.vs_isotropic(r),
@@ -582,10 +654,21 @@ def to_json(report: Report) -> str:
     return json.dumps(doc, indent=1) + "\n"
 
 
+def from_json(text: str) -> Report:
+    """The report a :func:`to_json` text holds (a run brought back from another machine, re-formatted here)."""
+    doc = json.loads(text)
+    rows = [Row(scene=d["scene"], camera=d["camera"], method=d["method"], polys=d["polys"], timer=d["timer"],
+                size=(d["width"], d["height"]), frames=d["frames"], warmup=d["warmup"],
+                passes={p: PassStats(list(s["samples_ms"])) for p, s in d["passes"].items()},
+                cells_mean=d["cells_mean"], cells_max=d["cells_max"], coverage=d["coverage"],
+                warmup_s=d.get("warmup_s", 0.0), untimed=d.get("untimed", 0)) for d in doc["rows"]]
+    return Report(meta=doc["meta"], rows=rows, planned=doc["planned_rows"], complete=doc["complete"])
+
+
 def to_csv(report: Report) -> str:
     passes = _pass_names(report)
     head = ["scene", "camera", "method", "polys", "paper_polys", "paper_ms", "timer", "width", "height", "frames",
-            "warmup"]
+            "warmup", "warmup_s", "untimed"]
     for p in passes:
         head += [f"{p}_min_ms", f"{p}_median_ms", f"{p}_max_ms", f"{p}_samples"]
     head += ["total_median_ms", "vs_reference", "vs_isotropic", "cells_mean", "cells_max", "coverage",
@@ -596,7 +679,7 @@ def to_csv(report: Report) -> str:
     m = report.meta
     for r in report.rows:
         d = row_dict(report, r)
-        line = [d[k] for k in head[:11]]
+        line = [d[k] for k in head[:13]]
         for p in passes:
             s = r.passes.get(p)
             line += [s.min, s.median, s.max, len(s.samples_ms)] if s else ["", "", "", 0]

@@ -13,12 +13,15 @@ import ctypes.util
 import functools
 
 
+def candidates() -> list[str]:
+    """GL libraries to try, in order: glvnd's window-system-neutral libOpenGL first, then libGL."""
+    names = ["libOpenGL.so.0", "libGL.so.1", ctypes.util.find_library("OpenGL"), ctypes.util.find_library("GL")]
+    return list(dict.fromkeys(n for n in names if n))
+
+
 @functools.lru_cache(maxsize=1)
 def library() -> ctypes.CDLL | None:
-    candidates = ("libOpenGL.so.0", "libGL.so.1", ctypes.util.find_library("OpenGL"), ctypes.util.find_library("GL"))
-    for name in candidates:
-        if not name:
-            continue
+    for name in candidates():
         try:
             return ctypes.CDLL(name)
         except OSError:

@@ -179,34 +179,44 @@ class Renderer:
         uniforms = self.uniforms(scene, camera, size, gpu)
         for handle in (shade, depth):
             set_uniforms(handle.program, uniforms)
+        view = views.by_name(scene.values["render.view"])
+        set_uniforms(tonemap.program, {
+            "uHdr": 0, "uView": views.index(view.name), "uExposure": scene.values["render.exposure"],
+            "uViewRange": (view.lo, view.hi), "uViewLog": int(view.log), "uBackground": (0.02, 0.02, 0.025),
+            "uRampPos": [p for p, _ in views.RAMP], "uRampColor": [c for _, c in views.RAMP],
+        })
+        depth_vao, shade_vao, tonemap_vao = self._vao(depth, gpu), self._vao(shade, gpu), self._fullscreen_vao(tonemap)
+        # Every section holds its draw call alone: binds, uploads and state changes are CPU work in
+        # Python, and inside a GPU timer query the GPU would idle through them and count it.
+        timer = self.timer
+        begin = getattr(timer, "frame_begin", None)
+        if begin is not None:  # the timer drops the first frame of a program: it includes compiling it
+            begin([(id(h), h.generation) for h in (depth, shade, tonemap)])
 
         self.hdr_fbo.use()
         ctx.viewport = (0, 0, *size)
         self.hdr_fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
         ctx.enable(moderngl.DEPTH_TEST)
-        with self.timer.section("depth"):
-            ctx.depth_func = "<"
-            self.hdr_fbo.color_mask = (False, False, False, False)
-            self._vao(depth, gpu).render(moderngl.TRIANGLES)
-        with self.timer.section("shade"):
-            # only the nearest surface is shaded: glint cost is not multiplied by overdraw
-            ctx.depth_func = "=="
-            self.hdr_fbo.color_mask = (True, True, True, True)
-            self.hdr_fbo.depth_mask = False
-            self._vao(shade, gpu).render(moderngl.TRIANGLES)
-            self.hdr_fbo.depth_mask = True
+        ctx.depth_func = "<"
+        self.hdr_fbo.color_mask = (False, False, False, False)
+        with timer.section("depth"):
+            depth_vao.render(moderngl.TRIANGLES)
+        # only the nearest surface is shaded: glint cost is not multiplied by overdraw
+        ctx.depth_func = "=="
+        self.hdr_fbo.color_mask = (True, True, True, True)
+        self.hdr_fbo.depth_mask = False
+        with timer.section("shade"):
+            shade_vao.render(moderngl.TRIANGLES)
+        self.hdr_fbo.depth_mask = True
         ctx.disable(moderngl.DEPTH_TEST)
         ctx.depth_func = "<"
-        with self.timer.section("tonemap"):
-            self.ldr_fbo.use()
-            view = views.by_name(scene.values["render.view"])
-            self.hdr.use(0)
-            set_uniforms(tonemap.program, {
-                "uHdr": 0, "uView": views.index(view.name), "uExposure": scene.values["render.exposure"],
-                "uViewRange": (view.lo, view.hi), "uViewLog": int(view.log), "uBackground": (0.02, 0.02, 0.025),
-                "uRampPos": [p for p, _ in views.RAMP], "uRampColor": [c for _, c in views.RAMP],
-            })
-            self._fullscreen_vao(tonemap).render(moderngl.TRIANGLES, vertices=3)
+        self.ldr_fbo.use()
+        self.hdr.use(0)
+        with timer.section("tonemap"):
+            tonemap_vao.render(moderngl.TRIANGLES, vertices=3)
+        end = getattr(timer, "frame_end", None)
+        if end is not None:
+            end()
 
     def read_hdr(self) -> np.ndarray:
         """The shading pass's result, (H, W, 4) float32, top row first."""

@@ -39,7 +39,7 @@ class _Lent:
 @pytest.fixture
 def cli(session, monkeypatch, capsys):
     """Run ``glintview ARGS`` in-process on the shared session; (status, stdout, stderr)."""
-    monkeypatch.setattr(bench_cmd, "open_session", lambda: _Lent(session))
+    monkeypatch.setattr(bench_cmd, "open_session", lambda device=None: _Lent(session))
 
     def run(*args):
         status = main(["bench", *map(str, args)])
@@ -162,7 +162,7 @@ def test_output_format_follows_the_file_suffix(cli, tmp_path):
     (["fullscreen", "-o", "/no/such/folder/t.md"], "/no/such/folder"),
 ])
 def test_bad_input_exits_2_and_says_which(session, monkeypatch, capsys, args, named):
-    def no_session():
+    def no_session(device=None):
         raise AssertionError("bad input must be refused before any GL work")
 
     monkeypatch.setattr(bench_cmd, "open_session", no_session)

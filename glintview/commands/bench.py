@@ -10,13 +10,15 @@ paper's; CSV and JSON carry every figure. Ctrl-C prints what was measured.
 
 from __future__ import annotations
 
+import contextlib
 import difflib
+import math
 import shlex
 import sys
 from pathlib import Path
 from typing import Sequence
 
-from glintview import bench, paths, timing
+from glintview import bench, context, paths, timing
 from glintview.errors import BadInput
 from glintview.output import atomic_write_bytes
 from glintview.registry import catalog as make_catalog
@@ -46,8 +48,13 @@ def configure(p):
                    help="material.max_anisotropy for every scene (default 16, the talk's)")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override a parameter in every scene, e.g. material.density=1e8 (repeatable)")
-    p.add_argument("--timer", choices=("auto", "wall", "gpu"), default="auto",
-                   help="auto (default): GPU timer queries on a GPU, wall clock on a software rasterizer")
+    p.add_argument("--timer", choices=timing.REQUESTS,
+                   help="auto (default, or $GLINTVIEW_TIMER): GPU timer queries on a GPU, wall clock on a software "
+                        "rasterizer; gpu or wall by request (gpu that cannot run is an error)")
+    p.add_argument("--device", type=int, metavar="N",
+                   help="EGL device to render on (default: $GLCONTEXT_DEVICE_INDEX, else 0); the report names it")
+    p.add_argument("--warmup-time", type=float, metavar="S",
+                   help="least warm-up seconds per row, besides --warmup frames (default: 0.5 on a GPU, 0 software)")
 
 
 def _is_scene(word: str) -> bool:
@@ -69,9 +76,15 @@ def split_scenes(words: list[str] | None, known: Sequence[str]) -> tuple[list[st
     return words, []
 
 
-def open_session() -> Session:
-    """The session the command measures in (tests put one on their shared context here)."""
-    return Session()
+@contextlib.contextmanager
+def open_session(device: int | None = None):
+    """The session the command measures in, on EGL device ``device`` (tests put one on their shared context here)."""
+    ctx = context.headless(device)
+    try:
+        with Session(ctx=ctx) as s:
+            yield s
+    finally:
+        ctx.release()
 
 
 def _output_format(args) -> tuple[Path | None, str]:
@@ -95,8 +108,13 @@ def _command_line(args, scenes, methods, cameras, size, frames, warmup) -> str:
         words += ["--max-anisotropy", f"{args.max_anisotropy:g}"]
     for s in args.set:
         words += ["--set", s]
-    if args.timer != "auto":
-        words += ["--timer", args.timer]
+    request = args.timer or timing.requested()
+    if request != "auto":
+        words += ["--timer", request]
+    if args.device is not None:
+        words += ["--device", str(args.device)]
+    if args.warmup_time is not None:
+        words += ["--warmup-time", f"{args.warmup_time:g}"]
     return " ".join(shlex.quote(w) for w in words)
 
 
@@ -106,6 +124,11 @@ def run(args) -> int:
         raise BadInput(f"--frames {args.frames}: expected at least 1")
     if args.warmup is not None and args.warmup < 0:
         raise BadInput(f"--warmup {args.warmup}: expected 0 or more")
+    if args.warmup_time is not None and not (math.isfinite(args.warmup_time) and args.warmup_time >= 0):
+        raise BadInput(f"--warmup-time {args.warmup_time:g}: expected seconds, 0 or more")
+    if args.device is not None and args.device < 0:
+        raise BadInput(f"--device {args.device}: expected an EGL device index, 0 or more")
+    request = args.timer or timing.requested()  # GLINTVIEW_TIMER checked here, before any GL work
     out, fmt = _output_format(args)
     # Everything the user named is checked before a context exists.
     catalog = make_catalog(paths.shaders_root())
@@ -126,15 +149,19 @@ def run(args) -> int:
     catalog.warn_inert(overrides, methods, select="--method {}")
     jobs = bench.plan(catalog, scenes, methods, cameras, overrides, args.max_anisotropy)
 
-    with open_session() as s:
+    with open_session(args.device) as s:
         d_frames, d_warmup = bench.default_frames(s.ctx)
         frames = args.frames if args.frames is not None else d_frames
         warmup = args.warmup if args.warmup is not None else d_warmup
-        timer = timing.timer_for(s.ctx, None if args.timer == "auto" else args.timer)
+        timer = timing.timer_for(s.ctx, request, history=max(timing.HISTORY, frames))
+        warnings = bench.warnings_for(s.ctx, timer, context.device_request(args.device)[1])
+        for w in warnings:
+            print(f"glintview: warning: {w}", file=sys.stderr)
         try:
             report = bench.run(
                 s, jobs, size, frames, warmup, timer=timer, progress=bench.Progress(),
                 command=_command_line(args, scenes, methods, cameras, size, frames, warmup),
+                warmup_s=args.warmup_time, warnings=warnings,
             )
         finally:
             if hasattr(timer, "release"):

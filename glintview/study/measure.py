@@ -108,8 +108,8 @@ def summarise_accuracy(rows: Sequence[dict], fixed_density: bool = True) -> dict
 
 
 def _shade_ms(timer) -> float | None:
-    if hasattr(timer, "collect") and type(timer).__name__ != "WallTimer":
-        timer.collect(wait=True)
+    """The shading pass of the frame just drawn (after a ``timer.clear()``); None if the timer did not count it."""
+    timer.collect(wait=True)
     s = timer.samples.get("shade")
     return s[-1] if s else None
 
@@ -190,20 +190,23 @@ def measure_costs(session, base, points: Sequence[StudyPoint], settings: Setting
       is ``batch_ratio_iqr``). ``half_ratios`` repeats the ratio from each
       half of the rounds: how far the run repeats itself.
     """
-    from glintview.timing import timer_for
+    from glintview.timing import requested, timer_for
 
     if smooth_key not in {p.key for p in points}:
         raise WorkFailed("the study needs the smooth method (shaders/glints/smooth.glsl) as its cost reference")
     renderer = session.renderer
     saved = renderer.timer
     software = _software(session.ctx)
-    timer = CostTimer(session.ctx) if software else timer_for(session.ctx)
+    # GLINTVIEW_TIMER=gpu forces the GPU timer on a software renderer too (its path, not its figures)
+    timer = CostTimer(session.ctx) if software and requested() != "gpu" else timer_for(session.ctx)
     renderer.timer = timer
     size = (settings.cost_size, settings.cost_size)
     out: dict[str, dict] = {p.key: {} for p in points}
-    parallel_possible = software and (os.cpu_count() or 1) > 1
+    parallel_possible = isinstance(timer, CostTimer) and (os.cpu_count() or 1) > 1  # it alone sees CPU time
 
     def frame(scene) -> tuple[float, float] | None:
+        if not isinstance(timer, CostTimer):
+            timer.clear()  # so that the shade sample after this frame is this frame's, or none (not counted)
         renderer.render(scene, None, size)
         if isinstance(timer, CostTimer):
             return timer.last("shade")
