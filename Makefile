@@ -3,13 +3,20 @@ VENV := .venv
 PY := $(VENV)/bin/python
 READY := $(VENV)/.ready
 
-.PHONY: run test check bench chart clean
+.PHONY: run test check bench chart docs scene-reference clean
 
 run: $(READY) ; $(PY) -m glintview start
 test: $(READY) ; $(PY) -m pytest -q
 check: $(READY) ; $(PY) -m glintview check
 bench: $(READY) ; $(PY) -m glintview bench $(BENCH_ARGS)
-chart: $(READY) ; $(PY) -m glintview study -o docs/study
+# the full study into out/study (yours to look at; nothing committed changes)
+chart: $(READY) ; $(PY) -m glintview study -o out/study
+# the project's own: regenerate the committed figures in docs/study, and docs/scene-reference.md
+docs: scene-reference ; $(PY) -m glintview study -o docs/study
+# docs/scene-reference.md from the declarations and the committed method files (tests/test_docs.py checks it)
+scene-reference: $(READY)
+	$(PY) -m glintview scene-reference -o docs/scene-reference.md \
+	  $(foreach m,$(basename $(notdir $(shell git ls-files 'shaders/glints/*.glsl'))),--method $(m))
 clean: ; rm -rf $(VENV) out build dist
 
 $(READY): pyproject.toml

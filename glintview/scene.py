@@ -4,7 +4,7 @@ Layout (every table optional but ``geometry``, or ``probe`` instead of it)::
 
     [scene]     name, description
     [geometry]  generator = "terrain", args = { ... }        (glintview.geometry)
-    [probe]     extent, tilt, uv_offset                      (ACCURACY.md section 2)
+    [probe]     extent, tilt, uv_offset                      (docs/accuracy.md section 2)
     [camera]    default = "isotropic"
     [camera.NAME]  position, target, up, fov | ortho = true, height
     [light] [material] [material.METHOD] [render]            (glintview.params)
@@ -12,6 +12,8 @@ Layout (every table optional but ``geometry``, or ``probe`` instead of it)::
 
 Every key is checked: an unknown key, a wrong type or a value out of range
 is an error naming the file and the dotted key, so a typo never passes.
+The layout is declared once below (``TABLES``, ``CAMERA_KEYS``, ...);
+docs/scene-reference.md is generated from it (glintview/scene_reference.py).
 """
 
 from __future__ import annotations
@@ -83,7 +85,31 @@ class Scene:
         return geometry.build(self.generator, dict(self.args))
 
 
-_STRUCTURAL_TOP = {"scene", "geometry", "probe", "camera", "light", "material", "render"}
+# The declaration of a scene file's layout: every top-level table, and the keys
+# that are not parameters (those are declared in glintview/params.py and the
+# method files). It validates scene files and is docs/scene-reference.md's source.
+TABLES: dict[str, str] = {
+    "scene": "name and description of the scene (optional)",
+    "geometry": "the mesh: a named procedural generator and its arguments (a mesh scene needs it)",
+    "probe": "instead of [geometry]: the static probe plane of docs/accuracy.md section 2, with its own "
+             "orthographic camera (keys: the probe.* parameters)",
+    "camera": "`default`, the preset used when none is named, and one [camera.NAME] table per preset",
+    "light": "the light (keys: the light.* parameters)",
+    "material": "the material (keys: the material.* parameters); [material.METHOD] holds a method's own switches",
+    "render": "image size and what is written (keys: size and the render.* parameters)",
+}
+SCENE_KEYS: dict[str, str] = {
+    "name": "a short name (default: the file's stem); shown by the viewer and in messages",
+    "description": "one line: what the scene shows",
+}
+GEOMETRY_KEYS: dict[str, str] = {
+    "generator": "the name of a generator (below)",
+    "args": "an inline table of the generator's arguments, e.g. { size = 20.0, resolution = 126 }; "
+            "an argument left out takes its default",
+}
+DEFAULT_SIZE = (256, 256)
+SIZE_DOC = f"[width, height] in pixels, 1 to 16384 each (default {list(DEFAULT_SIZE)}); --size overrides it"
+_STRUCTURAL_TOP = set(TABLES)
 
 
 @dataclass(frozen=True)
@@ -172,8 +198,8 @@ def parse(data: dict, registry: Registry, where: str, path: Path | None = None) 
             raise BadInput(f"{where}: {key}: unknown table; expected one of {', '.join(sorted(_STRUCTURAL_TOP))}")
     meta = _table(data, "scene", where)
     for key in meta:
-        if key not in ("name", "description"):
-            raise BadInput(f"{where}: scene.{key}: unknown key; expected name or description")
+        if key not in SCENE_KEYS:
+            raise BadInput(f"{where}: scene.{key}: unknown key; expected {' or '.join(SCENE_KEYS)}")
     name = _string(meta.get("name", path.stem if path else "scene"), "scene.name", where)
     description = _string(meta.get("description", ""), "scene.description", where)
 
@@ -184,8 +210,8 @@ def parse(data: dict, registry: Registry, where: str, path: Path | None = None) 
         raise BadInput(f"{where}: a scene needs a [geometry] table (generator = ...) or a [probe] table")
     geo = _table(data, "geometry", where)
     for key in geo:
-        if key not in ("generator", "args"):
-            raise BadInput(f"{where}: geometry.{key}: unknown key; expected generator or args")
+        if key not in GEOMETRY_KEYS:
+            raise BadInput(f"{where}: geometry.{key}: unknown key; expected {' or '.join(GEOMETRY_KEYS)}")
     generator = "quad" if is_probe else _string(geo.get("generator"), "geometry.generator", where)
     args = _table(geo, "args", where, prefix="geometry.")
     geometry.validate(generator, args, where)
@@ -201,7 +227,7 @@ def parse(data: dict, registry: Registry, where: str, path: Path | None = None) 
     check_constraints(merged, where)
 
     render = _table(data, "render", where)
-    size = _size(render.get("size", [256, 256]), "render.size", where)
+    size = _size(render.get("size", list(DEFAULT_SIZE)), "render.size", where)
 
     cameras, default_camera = _cameras(_table(data, "camera", where), where)
     scene = Scene(
@@ -216,7 +242,7 @@ def parse(data: dict, registry: Registry, where: str, path: Path | None = None) 
 
 
 def _with_probe(scene: Scene) -> Scene:
-    """ACCURACY.md section 2: an orthographic view of a plane turned about u.
+    """docs/accuracy.md section 2: an orthographic view of a plane turned about u.
 
     The plane stays in the world's z = 0 plane, so its tangent frame is the
     world frame (u = x, v = y, n = z) and the light's elevation and azimuth

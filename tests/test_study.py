@@ -144,8 +144,8 @@ def test_study_command_rejects_bad_input(tmp_path):
     afile.write_text("not a folder")
     r = glintview("study", "-o", afile, "--quick")
     assert r.returncode == 2 and "not a folder" in r.stderr and "Traceback" not in r.stderr
-    r = glintview("study", "-o", tmp_path / "missing" / "deeper")
-    assert r.returncode == 2 and "does not exist" in r.stderr
+    r = glintview("study", "-o", afile / "deeper")  # a folder under a file cannot be made
+    assert r.returncode == 2 and "is not a folder" in r.stderr and "Traceback" not in r.stderr
     r = glintview("study", "-o", tmp_path / "out", "--quick", "--only", "nosuchpoint")
     assert r.returncode == 2 and "nosuchpoint" in r.stderr and "zk16-split" in r.stderr
     r = glintview("study", "-o", tmp_path, "--replot")

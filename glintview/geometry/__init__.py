@@ -39,6 +39,12 @@ def parameters(name: str) -> dict[str, inspect.Parameter]:
     return dict(inspect.signature(_GENERATORS[name]).parameters)
 
 
+def describe(name: str) -> str:
+    """The generator's docstring: what it builds and what its arguments mean."""
+    _load_builtin()
+    return inspect.getdoc(_GENERATORS[name]) or ""
+
+
 def validate(name: str, args: dict, where: str) -> None:
     """Raise BadInput naming ``where`` if the generator or an argument is unknown."""
     _load_builtin()

@@ -197,7 +197,11 @@ def chart_transitions(data: dict, path: Path) -> None:
                 ax.axvline(k, color="0.8", linewidth=0.8, linestyle="--", zorder=0)
         ax.set_title(title, fontsize=9)
         ax.set_xlabel("continuous level of detail log2(footprint width in uv); dashed: whole levels", fontsize=8)
-        ax.legend(fontsize=7, loc="lower right", ncol=1, framealpha=0.85)
+        if group:
+            ax.legend(fontsize=7, loc="lower right", ncol=1, framealpha=0.85)
+        else:  # a partial study (--only): nothing of this kind was measured
+            ax.annotate("no point of this kind in this run", (0.5, 0.5), xycoords="axes fraction", ha="center",
+                        fontsize=8, color="0.4")
         ax.grid(True, alpha=0.25)
         ax.tick_params(labelsize=8)
     exp = next((p["transition"]["expected"] for p in data["points"] if p["transition"].get("expected")), None)

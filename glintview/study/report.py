@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
+from glintview.output import atomic_write_bytes
 from glintview.study.results import _f, load_data, point_by_key, table_rows
 from glintview.study.charts import _finite, write_charts
 from glintview.study.points import COST_EXTENT, PARALLEL_MIN
@@ -187,6 +188,11 @@ def _counted_share(data: dict) -> str:
     return f"{100 * k / n:.0f}%" if n else "none"
 
 
+def _section(heading: str, body: list[str]) -> list[str]:
+    """A heading with its lines, or nothing where a partial study (--only) has nothing to say."""
+    return [heading, "", *body, ""] if body else []
+
+
 def report_markdown(data: dict) -> str:
     git = data.get("git") or {}
     lines = [
@@ -199,7 +205,7 @@ def report_markdown(data: dict) -> str:
         f"stage {(data.get('load_average') or {}).get('before_cost')}, after it "
         f"{(data.get('load_average') or {}).get('after_cost')}, on {(data.get('load_average') or {}).get('cpus')} CPUs.",
         "",
-        "Figures as ACCURACY.md sections 3 to 5 define them, on scenes/probe.toml (density randomisation off "
+        "Figures as docs/accuracy.md sections 3 to 5 define them, on scenes/probe.toml (density randomisation off "
         "unless the point sets it). "
         f"Accuracy and stability images are {data['settings']['size']} px square; each sweep point renders enough "
         f"independent images for a {data['settings']['target_se'] * 100:.1f}% standard error of the bias. "
@@ -238,10 +244,8 @@ def report_markdown(data: dict) -> str:
         "",
         "![count and offset](chart4_count_offset.png)",
         "",
-        "## Where zk16 falls short of the ideal (contrast 1, flicker 1), and what the split blend improves",
-        "",
-        *_commentary(data),
-        "",
+        *_section("## Where zk16 falls short of the ideal (contrast 1, flicker 1), and what the split blend improves",
+                  _commentary(data)),
         "## What would close the remaining gaps",
         "",
         *_suggestions(data),
@@ -266,7 +270,7 @@ def replot(folder: str | Path) -> dict:
 
 def write_outputs(data: dict, out: Path) -> None:
     write_charts(data, out)
-    (out / "report.md").write_text(report_markdown(data))
+    atomic_write_bytes(out / "report.md", report_markdown(data).encode("utf-8"))
 
 
 # --------------------------------------------------------------------- report
