@@ -446,7 +446,7 @@ def warnings_for(ctx, timer, device_named: str = "") -> list[str]:
                        f"__EGL_VENDOR_LIBRARY_FILENAMES or in /usr/share/glvnd/egl_vendor.d?")
         if timer.kind == timing.GPU_ON_SOFTWARE:
             out.append("GPU timer queries on a software rasterizer do not measure rasterisation "
-                       "(PLATFORM.md: 30 to 250 times low): these figures test the GPU path, they are not timings")
+                       "(docs/platform.md: 30 to 250 times low): these figures test the GPU path, they are not timings")
     return out
 
 

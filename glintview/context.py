@@ -2,7 +2,7 @@
 
 The timing code asks ``info(ctx)`` whether the renderer is a software
 rasterizer, since GPU timer queries do not measure rasterisation there
-(PLATFORM.md).
+(docs/platform.md).
 """
 
 from __future__ import annotations

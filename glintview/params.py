@@ -266,7 +266,7 @@ class Light:
 
 
 def light_direction(elevation_deg: float, azimuth_deg: float) -> tuple[float, float, float]:
-    """ACCURACY.md section 2: elevation above the plane, azimuth from +u toward +v."""
+    """docs/accuracy.md section 2: elevation above the plane, azimuth from +u toward +v."""
     e, a = math.radians(elevation_deg), math.radians(azimuth_deg)
     return (math.cos(e) * math.cos(a), math.cos(e) * math.sin(a), math.sin(e))
 

@@ -81,7 +81,7 @@ def measure_point(session: Session, base: Scene, changes: Mapping[str, object], 
 
 
 def default_sweep(values: Mapping[str, object]) -> list[dict]:
-    """ACCURACY.md section 2 in a form that runs in seconds: one axis at a time.
+    """docs/accuracy.md section 2 in a form that runs in seconds: one axis at a time.
 
     Footprint size over 8 octaves in quarter-octave steps (crossing every
     level transition), tilts 0 to 80 degrees, uv offsets 0, 1e3, 1e5, and

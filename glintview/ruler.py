@@ -1,4 +1,4 @@
-"""The ruler: the exact statistics of ACCURACY.md, in numpy, apart from any renderer.
+"""The ruler: the exact statistics of docs/accuracy.md, in numpy, apart from any renderer.
 
 For a probe configuration the exact biscale model says that every pixel's
 normalised value X = D~ / D_g follows K / (N P_g) with K ~ Binomial(N, P_g),
@@ -19,7 +19,7 @@ from glintview.params import light_direction
 
 @dataclass(frozen=True)
 class Model:
-    """The exact law of one probe configuration (ACCURACY.md section 1-2)."""
+    """The exact law of one probe configuration (docs/accuracy.md section 1-2)."""
 
     area: float  # footprint area A in uv units^2
     anisotropy: float  # 1 / cos(tilt)
@@ -69,7 +69,7 @@ def model(values: Mapping[str, object], width: int) -> Model:
 
 @dataclass(frozen=True)
 class Figures:
-    """ACCURACY.md section 3 for one image, with the sampling error of its mean."""
+    """docs/accuracy.md section 3 for one image, with the sampling error of its mean."""
 
     pixels: int
     mean: float

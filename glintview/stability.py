@@ -1,4 +1,4 @@
-"""The stability figures of ACCURACY.md section 4, apart from any plotting.
+"""The stability figures of docs/accuracy.md section 4, apart from any plotting.
 
 Two layers:
 
@@ -10,7 +10,7 @@ Two layers:
   through a :class:`glintview.session.Session` (:func:`flicker_frames`,
   :func:`light_sweep_frames`, :func:`transition_curve`).
 
-Definitions (ACCURACY.md section 4):
+Definitions (docs/accuracy.md section 4):
 
 * **Temporal flicker ratio.** ``probe.uv_offset`` grows by
   ``s = d * extent / W`` per frame (``d = 1/8``); successive footprints share
@@ -136,7 +136,7 @@ class Flicker:
 
 
 def flicker_ratio(frames, delta: float, block: int = BLOCK) -> Flicker:
-    """ACCURACY.md's temporal flicker ratio of frames (F, H, W) whose footprints move by ``delta`` per frame.
+    """docs/accuracy.md's temporal flicker ratio of frames (F, H, W) whose footprints move by ``delta`` per frame.
 
     A method that shows no variance (the smooth BRDF) has no flicker ratio
     (NaN): it neither flickers nor shows glints, which the contrast ratio
@@ -204,7 +204,7 @@ class Burstiness:
 
 
 def burstiness(frames, threshold: float = EVENT_THRESHOLD) -> Burstiness:
-    """ACCURACY.md's light-sweep burstiness of a sequence (F, H, W) rendered along the sweep."""
+    """docs/accuracy.md's light-sweep burstiness of a sequence (F, H, W) rendered along the sweep."""
     ev = glint_events(frames, threshold)
     mean = float(ev.mean())
     x = np.asarray(frames)

@@ -1,10 +1,10 @@
-"""Per-pass timers with the rules of PLATFORM.md, shared by the harness, the viewer and the study.
+"""Per-pass timers with the rules of docs/platform.md, shared by the harness, the viewer and the study.
 
 * On a real GPU: ``GL_TIME_ELAPSED`` queries in a ring per pass, read with
   an availability check and as 64-bit results, so nothing in the measured
   loop waits for the GPU.
 * On a software rasterizer (llvmpipe) the timer queries do not measure
-  rasterisation (PLATFORM.md: 30 to 250 times low), so each pass is timed as
+  rasterisation (docs/platform.md: 30 to 250 times low), so each pass is timed as
   wall time between two ``ctx.finish()`` calls.
 
 The protocol the renderer follows (glintview/renderer.py): ``frame_begin``

@@ -25,7 +25,7 @@ class View:
 
 VIEWS = (
     View("beauty", "the image: F G D~ / (4 n.l n.v) times the light, tonemapped"),
-    View("ndf-ratio", "X = D~ / D_g(h): the glint NDF over the smooth NDF (ACCURACY.md); 1 means smooth", -4.0, 4.0, True),
+    View("ndf-ratio", "X = D~ / D_g(h): the glint NDF over the smooth NDF (docs/accuracy.md); 1 means smooth", -4.0, 4.0, True),
     View("level", "continuous level of detail: log2 of the texture cell size", -16.0, 0.0),
     View("cells", "texture cells evaluated for the pixel", 0.0, 64.0),
     View("expected", "expected reflecting microdetails N P_g in the footprint", -7.0, 14.0, True),

@@ -3,7 +3,7 @@ negative coordinates, and beyond the talk's 16:1 anisotropy.
 
 tools/footprint.frag evaluates glint_ndf for pixels whose footprint is a
 rectangle of sides (s, s a) turned by an angle; every pixel has the same
-exact law (ACCURACY.md section 1) with N = N_mu s^2 a. Four independent
+exact law (docs/accuracy.md section 1) with N = N_mu s^2 a. Four independent
 256x256 images (texture tiles far apart) per case give about 262,000
 pixels; with N P_g = 1.1 (sigma 0.94) and the batch-means SE (neighbours
 share cells) the SE of the bias is about 0.3%, so the bound 4 SE (a correct

@@ -2,7 +2,7 @@
 runs, through a real bench row, a scripted viewer frame and the renderer; its errors and warnings; the
 EGL context without libGL; the prepared GPU run (tools/gpu_bench.sh).
 
-The figures are not timings here (PLATFORM.md: llvmpipe's timer queries do not measure rasterisation)
+The figures are not timings here (docs/platform.md: llvmpipe's timer queries do not measure rasterisation)
 and are never asserted; what is asserted is that the path runs, counts and labels what it should.
 """
 

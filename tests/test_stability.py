@@ -52,7 +52,7 @@ def test_exact_model_microdetails_entering_the_footprint_flicker_at_one(rate, ti
     # Reflecting microdetails as a Poisson process fixed in texture space; the pixel grid slides by
     # d and d cos(tilt). The difference of two footprint counts is a count of the symmetric
     # difference, Poisson with mean 2 delta lam, so E[(X_t - X_t+1)^2] = 2 delta / lam = 2 delta
-    # var(X): ratio 1 (ACCURACY.md section 4). Sampling error: measured by the block jackknife
+    # var(X): ratio 1 (docs/accuracy.md section 4). Sampling error: measured by the block jackknife
     # (0.006 to 0.01 at these sizes); 6% is 6 or more of it, and the test also demands 4 jackknife SE.
     rng = np.random.default_rng(int(rate * 10 + tilt))
     frames = st.simulate_exact_frames(rate, (96, 96), frames=9, tilt_deg=tilt, rng=rng)

@@ -82,7 +82,7 @@ def test_swizzle_makes_the_level_transition_dip_smaller(session, probe):
 
 
 def test_half_vector_offset_spreads_glint_events(session, probe):
-    # Light raised in 48 steps of 0.5 degrees (ACCURACY.md section 4). With the per-cell offset, events
+    # Light raised in 48 steps of 0.5 degrees (docs/accuracy.md section 4). With the per-cell offset, events
     # per step are a sum over about 2,000 changing pixels; pixels sharing a cell change together (a
     # footprint spans about 4 cells, so about 500 independent units): relative sd 4.5%, and the largest
     # of 48 steps lies about 2.3 sd above the mean: burstiness about 1.1 (measured 1.08). Without the

@@ -1,4 +1,4 @@
-"""The running viewer, each test in a process of its own under Xvfb (PLATFORM.md).
+"""The running viewer, each test in a process of its own under Xvfb (docs/platform.md).
 
 Scripted mode drives it: ``--frames/--screenshot`` and ``--script`` actions
 (glintview/viewer/script.py), with small windows and a reduced internal

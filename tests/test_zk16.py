@@ -1,4 +1,4 @@
-"""zk16 on the probe scene against the exact model (ACCURACY.md), through the real renderer.
+"""zk16 on the probe scene against the exact model (docs/accuracy.md), through the real renderer.
 
 Density randomisation is off (the exact figures assume a fixed density).
 Each point renders enough independent 128x128 images (glintview.probe

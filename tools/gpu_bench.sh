@@ -18,7 +18,7 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 GL_DIR="$ROOT/.gl"
 WHL_DIR="$ROOT/.whl"
-# the loader libraries of PLATFORM.md: glvnd's EGL and OpenGL dispatch (NVIDIA's driver brings the vendor side)
+# the loader libraries of docs/platform.md: glvnd's EGL and OpenGL dispatch (NVIDIA's driver brings the vendor side)
 DEBS=(libvulkan1 libegl1 libglvnd0 libopengl0 libgl1 libglx0 libgles2)
 WHEELS=(moderngl==5.13.0 glcontext pyrr multipledispatch)
 

@@ -2,7 +2,7 @@
 
 GLSL has no ``#include``, and moderngl's ``ctx.includes`` substitutes a single
 level without line information. Mesa also ignores the source-string number of
-``#line N S`` (PLATFORM.md), so instead of emitting ``#line`` directives the
+``#line N S`` (docs/platform.md), so instead of emitting ``#line`` directives the
 flattened :class:`Source` carries a table from each output line back to the
 file and line it came from; :mod:`glintview.glsl.errors` uses it to turn
 compiler logs into ``shaders/lib/x.glsl:12: error: ...``.

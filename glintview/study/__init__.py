@@ -1,7 +1,7 @@
-"""Speed against accuracy, and stability where glint methods fail (ACCURACY.md sections 3 to 5).
+"""Speed against accuracy, and stability where glint methods fail (docs/accuracy.md sections 3 to 5).
 
 Every method and setting is one :class:`StudyPoint`. For each the study
-measures, on the probe scene (scenes/probe.toml, ACCURACY.md section 2):
+measures, on the probe scene (scenes/probe.toml, docs/accuracy.md section 2):
 
 * **cost**: the shading pass's time at ``cost_size`` pixels square, head-on
   (tilt 0) and grazing (tilt 75, light near the view's mirror direction so
@@ -11,13 +11,13 @@ measures, on the probe scene (scenes/probe.toml, ACCURACY.md section 2):
   the frames that ran with the renderer's threads in parallel
   (:func:`measure_costs`);
 * **accuracy**: the summary accuracy error, the mean over a sweep of
-  ``|bias| + |ln contrast|`` (ACCURACY.md section 3), with the worst bias,
+  ``|bias| + |ln contrast|`` (docs/accuracy.md section 3), with the worst bias,
   the zero-fraction error and pixels the exact law rules out
   (:func:`glintview.stability.tail_defects`);
 * **level transitions**: the contrast ratio against the continuous level of
   detail over two octaves at a fixed expected count, and its deepest dip;
 * **flicker ratio** (mean over three configurations) and **light-sweep
-  burstiness** (ACCURACY.md section 4);
+  burstiness** (docs/accuracy.md section 4);
 * for a few points, bias and contrast against the expected count ``N P_g``
   (0.01 to 1e4) and the texture-coordinate offset (0 to 1e5).
 

@@ -68,7 +68,7 @@ def _images(session, scene, size: int, target_se: float, repeats: int | None = N
 
 
 def measure_probe(session, scene, size: int, target_se: float, axis: str = "", changes: Mapping | None = None) -> dict:
-    """One sweep point: the exact model's numbers and the figures of ACCURACY.md section 3, with the
+    """One sweep point: the exact model's numbers and the figures of docs/accuracy.md section 3, with the
     contrast's block-jackknife standard error and the pixels the exact law rules out."""
     m, images = _images(session, scene, size, target_se)
     f = ruler.measure(images, m)

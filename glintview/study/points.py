@@ -117,7 +117,7 @@ def accuracy_sweep(values: Mapping, size: int, quick: bool = False) -> list[tupl
 
     Full: probe.default_sweep (footprint area over 8 octaves in quarter
     octaves, tilts 30 to 80, uv offsets 1e3 and 1e5, alpha_l / alpha_g 0.05 to
-    0.9), plus what ACCURACY.md section 2 asks beyond it: anisotropy 16 (tilt
+    0.9), plus what docs/accuracy.md section 2 asks beyond it: anisotropy 16 (tilt
     86.4) and the expected counts 0.01 and 1e4. Quick: the same axes, thinly.
     """
     out: list[tuple[str, dict]] = []

@@ -5,7 +5,7 @@
   never replaces the picture on screen.
 * ``composite``: an offscreen RGBA8 framebuffer of the window's size; the
   scene image (scaled into the viewport rectangle) and the imgui panel are
-  drawn into it, and it is what screenshots read (PLATFORM.md: reading the
+  drawn into it, and it is what screenshots read (docs/platform.md: reading the
   default framebuffer leaves a GL error).
 * the screen: the composite drawn to the window's default framebuffer.
 """

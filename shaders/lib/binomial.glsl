@@ -1,5 +1,5 @@
 // Binomial counts of reflecting microdetails (talk: "one simple binomial
-// distribution of microdetail counts"; ACCURACY.md section 1).
+// distribution of microdetail counts"; docs/accuracy.md section 1).
 #include "lib/common.glsl"
 
 // Inverse error function: Giles, "Approximating the erfinv function" (GPU
@@ -34,7 +34,7 @@ float erfinv_(float x) {
 }
 
 // Standard normal quantile. The factor sqrt(2) is the one the original's
-// normal branch lacked (ANCHORS.md: half the intended variance).
+// normal branch lacked (docs/methods-background.md: half the intended variance).
 float normal_quantile(float u) {
     return 1.41421356237 * erfinv_(2.0 * u - 1.0);
 }

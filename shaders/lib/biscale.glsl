@@ -1,4 +1,4 @@
-// The biscale Beckmann model of the talk (ACCURACY.md section 1).
+// The biscale Beckmann model of the talk (docs/accuracy.md section 1).
 //
 // Microdetails with NDF D_l (roughness alpha_l) are instantiated with
 // orientations drawn from D_mu; Gaussians convolve by adding variances, so

@@ -5,7 +5,7 @@
 // A method returns the NDF estimate D~(wm) in the units of the smooth
 // Beckmann D_g (so that E[D~] = D_g far away); the shading pass assembles
 // F G D~ / (4 |n.l| |n.v|) for every method alike, so no method owns the
-// normalisation (ANCHORS.md: the original's factor 1/4 and missing NoL).
+// normalisation (docs/methods-background.md: the original's factor 1/4 and missing NoL).
 
 struct GlintInput {
     vec2 uv;      // texture coordinate near the origin: mesh uv + fraction of the offset

@@ -1,4 +1,4 @@
-// Integer hashing: no fract(sin(x)) (ANCHORS.md: it collapses on llvmpipe and
+// Integer hashing: no fract(sin(x)) (docs/methods-background.md: it collapses on llvmpipe and
 // repeats far from the origin). pcg4d is Jarzynski & Olano's 4D PCG variant
 // ("Hash Functions for GPU Rendering", JCGT 2020): full 32-bit avalanche on
 // every output from every input, and four independent outputs per call.
