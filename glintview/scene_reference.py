@@ -164,8 +164,10 @@ def reference(catalog: Catalog, methods: Iterable[str] | None = None) -> str:
         "micro_roughness = 0.015",
         "```",
         "",
-        "The viewer's presets are scene files too: *save preset* writes the scene with both the panel's "
-        "values and the current view as a camera preset named `viewer`; *load preset* reads any scene file.",
+        "The viewer's presets are scene files too: *save* (panel section \"Presets and capture\") writes "
+        "the scene with the edited side's values and the current view as the camera preset `viewer`, made "
+        "its default (the panel proposes `out/NAME-preset.toml`); *load* reads any scene file; every "
+        "command reads a preset as it reads any scene.",
         "",
     ]
     return "\n".join(out)

@@ -3,7 +3,10 @@
 Mouse: left drag orbits, right or middle drag (or shift + left) pans, the
 wheel zooms; R resets the camera to its preset. The panel's sliders come
 from the parameter declaration; saving any shader file reloads it (a broken
-one keeps the last good image and shows file:line).
+one keeps the last good image and shows file:line), and a method file added
+to, edited in or removed from shaders/glints/ updates the method list and its
+controls. Presets: the panel saves the values and the view as a scene file
+and loads any scene file (docs/scene-reference.md).
 
 Scripted mode (tests, demos): ``--frames N`` renders N frames and exits,
 ``--screenshot out.png`` writes the whole window (scene and panel) after the
