@@ -17,13 +17,10 @@ def configure(p):
 
 
 def run(args) -> int:
-    from glintview.errors import BadInput
-
     cat = make_catalog(paths.shaders_root())
     methods = args.method or cat.method_names
     for m in methods:
-        if m not in cat.methods:
-            raise BadInput(f"--method {m}: unknown method; expected one of {', '.join(cat.method_names)}")
+        cat.check_method(m, "--method")
     print(f"{'method':<10} {'static (main)':>14} {'per-cell loop':>14} {'loops':>6}")
     for m in methods:
         c = instructions.count(paths.shaders_root(), "shade.frag", method_define(cat, m))
