@@ -23,8 +23,6 @@ FILE_RE = re.compile(r"(?<![\w$/.~-])([\w./*-]*[\w*]\.(?:md|csv|toml|py|glsl|fra
 PATH_RE = re.compile(r"(?<![\w$/.~-])((?:\.\./)*(?:docs|glintview|shaders|scenes|tests|tools|shared|lib|glints)/"
                      r"[\w./*-]*)")
 STALE = re.compile(r"shared/reference|ACCURACY\.md|ANCHORS\.md|PLATFORM\.md|talk-transcript\.txt")
-# Method files are their author's: the lead updates zk16.glsl's two comments (issue 10, item 1).
-PENDING = {"shaders/glints/zk16.glsl"}
 
 
 def _tracked() -> list[str]:
@@ -105,7 +103,7 @@ def test_the_check_can_fail():
 def test_nothing_cites_a_reference_outside_the_repository():
     stale = []
     for rel in _tracked():
-        if rel in PENDING or rel == "tests/test_docs.py":
+        if rel == "tests/test_docs.py":
             continue
         try:
             text = (REPO / rel).read_text(encoding="utf-8")

@@ -7,7 +7,7 @@
 // @param level_blend choice linear choices=linear|split "two levels: blend their estimates (talk; smears transitions) or split the footprint's microdetails between them (exact variance)"
 // @param level_bias float 0.0 range=-4:4 "shift of the level of detail: negative is finer and sparkier, positive smoother"
 //
-// The method of the talk (talk-transcript.txt), every part switchable:
+// The method of the talk (Zirr & Kaplanyan, i3D 2016; docs/methods-background.md), every part switchable:
 //  1. biscale Beckmann, P_g = D_g / D_l(0)                      (lib/biscale.glsl)
 //  2. a nested power-of-two texture-space grid, the footprint sampled along
 //     its long axis, two levels blended by the fractional level  (lib/footprint.glsl)
@@ -227,7 +227,7 @@ GlintResult glint_ndf(GlintInput g) {
 
     // Linear (talk): D~ = mix(X0, X1, t) of the two levels' estimates; the
     // mix of two partly independent estimates has less variance than either
-    // (ACCURACY.md: about 0.71 of the contrast mid-transition if independent).
+    // (docs/accuracy.md: about 0.71 of the contrast mid-transition if independent).
     // Split: the fine level counts a share 1 - t of the footprint's
     // microdetails and the coarse level the share t; counts of disjoint
     // populations add, so the total is Binomial(N, P_g) with the exact
