@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from glintview import autoswitch
 from glintview.registry import Catalog
 
 
@@ -25,7 +26,8 @@ def method_define(catalog: Catalog, method: str, values=None) -> dict:
     out = {"GLINT_METHOD": f'"{catalog.methods[method].relpath}"'}
     for p in catalog.methods[method].params:
         if p.define:
-            out[p.define] = p.define_value(values[p.key] if values is not None else p.default)
+            value = autoswitch.resolve(method, p.name, values[p.key] if values is not None else p.default, values)
+            out[p.define] = p.define_value(value)
     return out
 
 
@@ -34,10 +36,12 @@ def method_variants(catalog: Catalog, method: str) -> list[dict]:
     variants = [method_define(catalog, method)]
     for p in catalog.methods[method].params:
         if p.define:
-            others = [c for c in p.choices if c != p.default] if p.kind == "choice" else \
+            others = [c for c in p.choices if c not in (p.default, "auto")] if p.kind == "choice" else \
                      ([not p.default] if p.kind == "bool" else [])
             for value in others:
-                variants.append({**variants[0], p.define: p.define_value(value)})
+                v = {**variants[0], p.define: p.define_value(value)}
+                if v not in variants:  # auto resolves to one of the others
+                    variants.append(v)
     return variants
 
 

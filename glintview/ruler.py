@@ -79,10 +79,24 @@ class Figures:
     zero_fraction: float
     zero_fraction_error: float  # frac(X == 0) - (1 - P_g)^N
     finite: bool
+    # docs/accuracy.md section 4: the correlation of X between pixels one
+    # step apart (u, v, diagonal); 0 under the exact model, whose disjoint
+    # footprints count disjoint microdetails. correlation_se: its sampling
+    # error under independence, 1 / sqrt(pairs) (the diagonal's; the others
+    # have slightly more pairs)
+    correlation_u: float = math.nan
+    correlation_v: float = math.nan
+    correlation_diagonal: float = math.nan
+    correlation_se: float = math.nan
 
     @property
     def contrast_error(self) -> float:
         return abs(math.log(self.contrast)) if self.contrast > 0 else math.inf
+
+    @property
+    def correlation_max(self) -> float:
+        """The largest |correlation| of the three lags."""
+        return max(abs(self.correlation_u), abs(self.correlation_v), abs(self.correlation_diagonal))
 
     @property
     def accuracy_error(self) -> float:
@@ -116,6 +130,34 @@ def block_standard_error(x: np.ndarray, block: int = BLOCK) -> float:
     return float(np.std(means, ddof=1) / math.sqrt(means.size))
 
 
+def neighbour_correlation(images) -> tuple[float, float, float, float]:
+    """Lag-1 correlations of X in u (along a row), v (down a column) and diagonally, pooled over images.
+
+    Each is sum((x_i - mean)(x_j - mean)) / sum((x - mean)^2) over the pairs
+    (i, j) one step apart, the mean and variance being the whole set's.
+    Under independence its standard error is 1 / sqrt(pairs) whatever the law
+    of X (the products of independent centred values have variance
+    sigma^4), which is returned with them (taken over the diagonal pairs,
+    the fewest).
+    """
+    xs = [np.asarray(i, dtype=np.float64) for i in images]
+    xs = [np.where(np.isfinite(x), x, np.nan) for x in xs]
+    mean = float(np.nanmean(np.concatenate([x.ravel() for x in xs])))
+    cs = [np.nan_to_num(x - mean) for x in xs]
+    var = sum(float(np.sum(c * c)) / c.size for c in cs) / len(cs)
+    if var <= 0.0:
+        return math.nan, math.nan, math.nan, math.nan
+
+    def lag(a, b):
+        return sum(float(np.mean(f(c) * g(c))) for c in cs for f, g in [(a, b)]) / len(cs) / var
+
+    cu = lag(lambda c: c[:, 1:], lambda c: c[:, :-1])
+    cv = lag(lambda c: c[1:, :], lambda c: c[:-1, :])
+    cd = lag(lambda c: c[1:, 1:], lambda c: c[:-1, :-1])
+    pairs = sum((c.shape[0] - 1) * (c.shape[1] - 1) for c in cs)
+    return cu, cv, cd, 1.0 / math.sqrt(max(pairs, 1))
+
+
 def measure(images, m: Model) -> Figures:
     """Figures of one or more independent ndf-ratio images (each (H, W)) of one configuration."""
     images = [np.asarray(i, dtype=np.float64) for i in images]
@@ -131,8 +173,10 @@ def measure(images, m: Model) -> Figures:
         se = max(se, m.sigma / math.sqrt(x.size))
     std = float(xs.std())
     zero = float(np.mean(xs == 0.0))
+    cu, cv, cd, cse = neighbour_correlation(images) if images[0].ndim == 2 else (math.nan,) * 4
     return Figures(
         pixels=int(x.size), mean=mean, bias=mean - 1.0, bias_se=se,
         contrast=std / m.sigma if math.isfinite(m.sigma) and m.sigma > 0 else math.nan,
         zero_fraction=zero, zero_fraction_error=zero - m.p_zero, finite=finite,
+        correlation_u=cu, correlation_v=cv, correlation_diagonal=cd, correlation_se=cse,
     )

@@ -1,56 +1,60 @@
-// @method Fixed point process: every reflecting microdetail has a fixed place; a pixel counts those in its footprint
-// @param floor_count float 4.0 range=0.5:64 scale=log "reflecting microdetails a cell of the finest grid holds at the normal half vector: sets the finest grid, fixed for the material"
-// @param level_bias float 0.0 range=-4:4 "shift of the evaluation level above the finest grid: changes the cost, never the statistics"
+// @method Fixed point process: every microdetail has a fixed place and rank; a pixel counts the reflecting ones in its footprint
+// @param floor_count float 4.0 range=0.5:64 scale=log "reflecting microdetails a cell of the finest grid holds at the normal half vector: the finest grid, fixed for the material"
+// @param level_bias float 0.0 range=-4:4 "shift of the evaluation level: changes the cost, never the statistics"
 // @param hv_scale float 1.0 range=0.125:8 scale=log "half-vector cell width in units of alpha_l"
 // @param aniso_glints bool true "stretch the texture grid by the meso-roughness anisotropy (glints follow brushing)"
+// @param layout choice auto choices=auto|stratified|uniform define "places of a crossed cell's reflecting microdetails: stratified (exact for any P_g), uniform (cheaper; a crossed cell's variance too high by up to 1 / (1 - P_g)), auto: stratified where alpha_l / alpha_g > 1/4"
 //
 // The exact model of docs/accuracy.md as one fixed point process, evaluated
-// cheaply. The microdetails of a texture cell sit at fixed places in it; the
+// cheaply. The microdetails of a texture cell sit at fixed places in it; a
 // pixel counts the reflecting ones inside its footprint rectangle, so
 // disjoint footprints count disjoint microdetails (no neighbour
-// correlation), a moving footprint gains and loses them one by one (exact
-// flicker), and the count of any region is Binomial(N_mu A, P_g).
+// correlation), a moving footprint gains and loses them one at a time (the
+// exact flicker), and the count of a region is Binomial(N_mu A, P_g).
 //
-//  1. biscale Beckmann, P_g = D_g / D_l(0) (talk eq. for the reflecting
-//     probability; lib/biscale.glsl), the grid stretched by the meso
-//     anisotropy as in zk16 (Heitz: anisotropic roughness is a stretched
-//     isotropic surface).
-//  2. A finest grid fixed for the material, not for the pixel: level C, cells
-//     of side 2^C holding about floor_count reflecting microdetails at the
-//     normal half vector. A footprint no wider than ~one such cell is
-//     evaluated there alone: one fixed set of microdetails for every pixel
-//     and every distance (sparse, magnified glints: the regime where a
-//     sparkle is seen one by one).
-//  3. Wider footprints are evaluated on the level of their short side (no
-//     finer than C), L0 = floor(lod) and L0 + 1, which count disjoint shares
-//     1 - t and t of the microdetails (t = fract(lod)): each microdetail of a
-//     cell has a fixed rank, and a share s keeps the first
-//     Binomial(K, s) of them (an inverse CDF at a fixed quantile: non-
-//     decreasing in s, so a zoom fades microdetails in and out one at a time
-//     and never redraws a cell). Counts of disjoint populations add, so the
-//     total is Binomial(N, P_g) at every t: no contrast dip at transitions,
-//     and moving the level (level_bias) changes the cost only.
-//  4. Per (cell, half-vector cell): the cell's reflecting count
-//     K = Binomial(n_cell, P_g) at a fixed quantile (lib/binomial.glsl;
-//     non-decreasing in P_g, so a moving light adds and removes glints one
-//     at a time), the half-vector grid jittered per cell (talk: paraboloid
-//     grid, cells as wide as alpha_l; the jitter spreads the cell changes
-//     over the light's path).
-//  5. Cells inside the footprint add their count, with no placing; cells
-//     outside are skipped; only cells the footprint's edge crosses place
-//     their reflecting microdetails. They are a random subset of the cell's
-//     n microdetails on a jittered g x g stratified layout (g^2 ~ n), chosen
-//     by a random permutation of the slots: the count inside a part w of
-//     the cell is then hypergeometric with mean K w and the exact model's
-//     variance n w P (1 - P) even where P_g is large (independent uniform
-//     places would give n w P (1 - w P): up to 2.3x the variance at P = 0.57).
-//  6. Density randomisation: a log-normal factor (mean 1) per cell.
+//  1. Biscale Beckmann, P_g = D_g / D_l(0) (lib/biscale.glsl); the grid is
+//     stretched by the meso anisotropy as in zk16 (Heitz: anisotropic
+//     roughness is a stretched isotropic surface) and scaled by
+//     sigma in [1, 2) so that a cell of level L holds exactly
+//     n_L = 4^(L + Lambda) microdetails (glint_ndf).
+//  2. The finest grid, level C, is fixed by the material alone: its cells
+//     hold about floor_count reflecting microdetails at the normal half
+//     vector. A footprint smaller than that is evaluated there, on the same
+//     cells for every pixel and every distance: magnified, sparse glints
+//     are one set of microdetails that the camera moves over.
+//  3. Larger footprints are evaluated on the level of their short side,
+//     L0 = floor(lod) and L0 + 1, which count disjoint shares 1 - t and t of
+//     the microdetails (t = fract(lod)). A cell's share population is the
+//     first n' = floor(share n_L + r) of its microdetails in rank order, its
+//     reflecting count m = Binomial(n', P_g) at the cell's fixed quantile:
+//     non-decreasing in the share and in P_g, so a zoom fades microdetails in
+//     and out one at a time and never redraws a cell, and a moving light
+//     adds and removes glints one at a time. Counts of disjoint populations
+//     add: Binomial(N, P_g) at every t, so no contrast dip at level
+//     transitions, and level_bias moves the cost, not the statistics.
+//  4. The half-vector grid (talk: paraboloid map, cells as wide as alpha_l)
+//     is jittered per cell, so cells change at different light positions.
+//  5. A cell inside the footprint adds m with no placing; a cell outside is
+//     skipped; a cell the footprint's edge crosses places its m reflecting
+//     microdetails, a random m-subset of its share population
+//     (fpp_permute), each at its rank's place in the cell's stratified
+//     layout (fpp_place), and counts those inside. Stratified places make a
+//     part w of the cell hold w n' of the population (as the exact model's
+//     fixed N per region does), so the count in it is hypergeometric with the
+//     exact variance w n' P (1 - P); independent uniform places (layout =
+//     uniform) give w n' P (1 - w P), too high by up to 1 / (1 - P): 2.3x at
+//     P = 0.57, 1.03x at the probe's default 0.02.
+//  6. Density randomisation: a log-normal factor (mean 1) on a cell's n.
 //
-// Error admitted, measured in tests/test_fpp.py: a crossed cell with more
-// than FPP_MAX_POINTS reflecting microdetails (only at large level biases or
-// near-smooth footprints, N P_g in the hundreds per cell) is thinned by a
-// binomial draw of its own instead of placed: its count keeps its law but is
-// shared by the pixels that cross it (neighbour correlation there).
+// Error admitted: a crossed cell with more than FPP_MAX_POINTS reflecting
+// microdetails places a random FPP_MAX_POINTS of them and scales the count
+// inside by m / FPP_MAX_POINTS (unbiased; the pixels sharing the cell count
+// disjoint parts of the same placed ones). Its variance is too high by about
+// m / FPP_MAX_POINTS. Levels hold at most ~FPP_MAX_POINTS reflecting
+// microdetails per cell at the peak (the level cap in glint_ndf), so this
+// happens only in far, dense footprints (more than FPP_MAX_CELLS_PER_LEVEL
+// cells) and in cells made dense by density randomisation; tests/test_fpp.py
+// measures it.
 #include "lib/glint_api.glsl"
 #include "lib/biscale.glsl"
 #include "lib/hash.glsl"
@@ -61,14 +65,17 @@ uniform float p_floor_count;
 uniform float p_level_bias;
 uniform float p_hv_scale;
 uniform bool p_aniso_glints;
+// P_LAYOUT (a define: each layout's code costs on a software rasterizer even
+// where it is not taken): 0 auto (resolved by the host), 1 stratified, 2 uniform
+#ifndef P_LAYOUT
+#define P_LAYOUT 1
+#endif
 
-// Branches below are written as loops of at most one iteration where the
-// body is costly and rarely taken: a software rasterizer (llvmpipe) runs an
-// if's body under a lane mask even when no pixel takes it, but skips a loop
-// that no pixel enters (measured: the untaken stratified branch alone doubled
-// the shading time on llvmpipe).
+// Cost on a software rasterizer (llvmpipe): every branch's code runs under a
+// lane mask whether or not a pixel takes it, so the shader keeps one copy of
+// each costly part (one level loop, one binomial draw per cell).
 #define FPP_MAX_CELLS_PER_LEVEL 160
-#define FPP_MAX_POINTS 48
+#define FPP_MAX_POINTS 64
 const uint FPP_SEED = 0x0F99u;
 
 // A bijection of [0, 2^bits) (bits in 0..30): odd multiplies and xorshifts,
@@ -165,7 +172,7 @@ FppSum fpp_level(Footprint f, int L, float lambda, Biscale b, vec2 q, vec2 hv_ce
             uvec2 cell = origin + uvec2(off);
             uvec4 rnd = pcg4d(uvec4(cell, uint(L + 1024), FPP_SEED));
             float n = n_cell;
-            for (int o = uDensityRandomization > 0.0 ? 0 : 1; o < 1; ++o) {
+            if (uDensityRandomization > 0.0) {
                 // talk: "randomize the microdetail density per texture grid
                 // cell"; log-normal with mean 1 so E[N] is unchanged
                 float sg = uDensityRandomization;
@@ -184,36 +191,39 @@ FppSum fpp_level(Footprint f, int L, float lambda, Biscale b, vec2 q, vec2 hv_ce
                 s.k += m;
                 continue;
             }
-            bool many = m > float(FPP_MAX_POINTS);
-            for (int o = many ? 0 : 1; o < 1; ++o) {
-                // many: the covered part w of the cell (the square-in-
-                // rectangle overlap, exact for axis-aligned footprints) holds
-                // a hypergeometric share of them: mean m w, variance
-                // m w (1 - w) (n' - m) / (n' - 1) of the share's n' = share n
-                // microdetails, drawn as a rounded normal deviate of the
-                // cell's own (the admitted error of the header)
-                float w = clamp(max(0.0, min(da + r, a) - max(da - r, -a)) * max(0.0, min(db + r, h) - max(db - r, -h))
-                                / (4.0 * r * r), 0.0, 1.0);
-                float v = m * w * (1.0 - w) * max(np - m, 0.0) / max(np - 1.0, 1.0);
-                s.k += clamp(floor(m * w + sqrt(v) * normal_quantile(u01(hr.w)) + 0.5), 0.0, m);
-            }
-            if (many) continue;
-            // place the share's m reflecting microdetails: a random m-subset
-            // (the first m accepted by a permutation of [0, 2^bits), skipping
-            // ranks past the share) of the share's microdetails, the first
-            // n' ranks of the cell's stratified order
+            // place the share's m reflecting microdetails (at most
+            // FPP_MAX_POINTS: the header's admitted error) and count those inside
             vec2 corner = vec2(float(ix), float(iy)) - cc;   // the cell's lower corner, swapped axes
+            float placed = min(m, float(FPP_MAX_POINTS));
+            float inside = 0.0;
+#if P_LAYOUT == 2
+            // uniform: independent places, a hash stream in rank order
+            for (int i = 0; i < FPP_MAX_POINTS; ++i) {
+                if (float(i) >= placed) break;
+                uint x = (uint(i) ^ hr.z) * 747796405u + 2891336453u;
+                x = ((x >> ((x >> 28u) + 4u)) ^ x) * 277803737u;
+                x ^= x >> 22u;
+                vec2 at = (vec2(float(x & 0xFFFFu), float(x >> 16u)) + 0.5) * (1.0 / 65536.0);
+                vec2 dp = corner + (swap ? at.yx : at);   // at: cell-local, unswapped axes
+                inside += (abs(dot(dp, e1)) <= a && abs(dot(dp, e2)) <= h) ? 1.0 : 0.0;
+            }
+#else
+            // stratified: a random m-subset of the share's n' ranks (the
+            // first accepted by a permutation of [0, 2^bits), skipping ranks
+            // past the share: under 2 tries per rank), at their ranks' places
             uint bits = uint(clamp(ceil(log2(max(np, 1.0))), 0.0, 30.0));
             float k = 0.0;
-            for (int i = 0; i < 2 * FPP_MAX_POINTS; ++i) {
-                if (k >= m) break;
+            for (int i = 0; i < 4 * FPP_MAX_POINTS; ++i) {
+                if (k >= placed) break;
                 uint x = fpp_permute(uint(i), bits, hr.z);
-                if (float(x) >= np) continue;   // ranks of the other level's share
+                if (float(x) >= np) continue;   // a rank of the other level's share
                 k += 1.0;
-                vec2 at = fpp_place(x, hr.w);   // cell-local, unswapped axes
+                vec2 at = fpp_place(x, hr.w);
                 vec2 dp = corner + (swap ? at.yx : at);
-                s.k += (abs(dot(dp, e1)) <= a && abs(dot(dp, e2)) <= h) ? 1.0 : 0.0;
+                inside += (abs(dot(dp, e1)) <= a && abs(dot(dp, e2)) <= h) ? 1.0 : 0.0;
             }
+#endif
+            s.k += inside * (m / placed);
         }
     }
     return s;
@@ -235,7 +245,12 @@ GlintResult glint_ndf(GlintInput g) {
     float p_peak = (b.alpha_l.x * b.alpha_l.y) / (b.alpha_g.x * b.alpha_g.y);
     float C = floor(0.5 * log2(p_floor_count / p_peak) + 0.5) - lambda;
     C = clamp(C, -30.0, 28.0);
-    float lod = clamp(max(f.lod + p_level_bias, C), -30.0, 28.0);
+    // no coarser than the level whose cells hold FPP_MAX_POINTS reflecting
+    // microdetails at the peak (so that a crossed cell seldom holds more
+    // than the points it can place), unless the footprint would span more
+    // than FPP_MAX_CELLS_PER_LEVEL cells there (below)
+    float Lmax = max(floor(0.5 * log2(float(FPP_MAX_POINTS) / p_peak)) - lambda, C);
+    float lod = clamp(clamp(f.lod + p_level_bias, C, Lmax), -30.0, 28.0);
     // the cells a level spans: beyond the cap move up by whole levels,
     // keeping the share t, rather than let the cap cut the footprint short
     for (int i = 0; i < 8; ++i) {
@@ -249,17 +264,23 @@ GlintResult glint_ndf(GlintInput g) {
     // so cells of width alpha_l / 2 in q are one microdetail lobe wide
     vec2 q = g.wm.xy / (1.0 + g.wm.z);
     vec2 hv_cell = 0.5 * b.alpha_l * p_hv_scale;
-    FppSum s0 = FppSum(0.0, 0.0);
-    FppSum s1 = FppSum(0.0, 0.0);
-    if (t < 0.9999) s0 = fpp_level(f, int(L0), lambda, b, q, hv_cell, t > 0.0001 ? 1.0 - t : 1.0);
-    if (t > 0.0001) s1 = fpp_level(f, int(L0) + 1, lambda, b, q, hv_cell, t < 0.9999 ? t : 1.0);
+    // the two levels and their shares, through one call site (one copy of
+    // the level's code: see the cost note above)
+    FppSum sum = FppSum(0.0, 0.0);
+    for (int i = 0; i < 2; ++i) {
+        float share = i == 0 ? 1.0 - t : t;
+        if (share < 0.0001) continue;
+        FppSum l = fpp_level(f, int(L0) + i, lambda, b, q, hv_cell, share > 0.9999 ? 1.0 : share);
+        sum.k += l.k;
+        sum.cells += l.cells;
+    }
     // the population counted is the footprint's, N = N_mu A (A in uv units:
     // the grid area times sigma^2); the shares add to 1
     float n = exp2(2.0 * lambda) * f.area;
     GlintResult r;
-    r.D = n > 0.0 ? (s0.k + s1.k) / n * b.peak : b.p * b.peak;   // (K / N) D_l(0)
+    r.D = n > 0.0 ? sum.k / n * b.peak : b.p * b.peak;   // (K / N) D_l(0)
     r.level = lod;
-    r.cells = s0.cells + s1.cells;
+    r.cells = sum.cells;
     r.expected = n * b.p;
     r.anisotropy = f.major / f.minor;
     return r;
