@@ -12,7 +12,13 @@ Each ``@param`` becomes the parameter ``material.<method>.<name>`` (scene
 files: a ``[material.<method>]`` table), fed to the uniform ``p_<name>``
 (bool and choice as int: the choice's index), or, with the option
 ``define``, to the define ``P_<NAME>``: a program variant per value, for
-switches whose code should not ride along when it is off. Adding a file adds a method:
+switches whose code should not ride along when it is off. A method that needs
+data declares each texture and the Python function that makes it::
+
+    // @texture dict generator=glintview.peers.dictionary:generate nlevels=16 n=192 "what it holds"
+
+(``glintview/textures.py``: made at first use, cached on disk by its
+arguments, bound to the sampler uniform ``t_<name>``). Adding a file adds a method:
 the renderer, ``check``, the ruler, the viewer and the harness all list
 methods from here. A file with a malformed declaration is reported
 (file:line) and left out; the other methods work as before.
@@ -31,11 +37,29 @@ METHOD_DIR = "glints"
 
 
 @dataclass(frozen=True)
+class TextureDecl:
+    """A texture a method file declares (``// @texture``): made by ``generator(**args)``, bound to ``t_<name>``."""
+
+    name: str
+    generator: str  # "package.module:function"
+    args: tuple  # ((key, value), ...) in declaration order
+    doc: str
+    filter: str = "nearest"  # nearest | linear
+    wrap: str = "clamp"  # clamp | repeat
+    where: str = ""  # file:line of the declaration, for messages
+
+    @property
+    def uniform(self) -> str:
+        return f"t_{self.name}"
+
+
+@dataclass(frozen=True)
 class Method:
     name: str
     path: Path
     doc: str
     params: tuple[Param, ...]
+    textures: tuple[TextureDecl, ...] = ()
 
     @property
     def relpath(self) -> str:
@@ -72,6 +96,7 @@ def parse_method(path: Path, label: str | None = None) -> Method:
     name = path.stem
     doc = ""
     params = []
+    textures = []
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as e:
@@ -86,7 +111,64 @@ def parse_method(path: Path, label: str | None = None) -> Method:
             doc = s[len("@method"):].strip()
         elif s.startswith("@param"):
             params.append(_parse_param(name, s[len("@param"):], where))
-    return Method(name=name, path=path, doc=doc, params=tuple(params))
+        elif s.startswith("@texture"):
+            decl = _parse_texture(s[len("@texture"):], where)
+            if any(t.name == decl.name for t in textures):
+                raise BadInput(f"{where}: @texture {decl.name}: declared twice")
+            textures.append(decl)
+    return Method(name=name, path=path, doc=doc, params=tuple(params), textures=tuple(textures))
+
+
+_TEXTURE_OPTIONS = {"filter": ("nearest", "linear"), "wrap": ("clamp", "repeat")}
+
+
+def _literal(text: str):
+    """A generator argument: int, float, true/false, else the string itself."""
+    if text.lower() in ("true", "false"):
+        return text.lower() == "true"
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
+
+
+def _parse_texture(spec: str, where: str) -> TextureDecl:
+    usage = '@texture: expected NAME generator=MODULE:FUNCTION [ARG=VALUE ...] [filter=nearest|linear] ' \
+            '[wrap=clamp|repeat] "DOC"'
+    try:
+        tokens = shlex.split(spec)
+    except ValueError as e:
+        raise BadInput(f"{where}: @texture: {e}") from e
+    if len(tokens) < 3:
+        raise BadInput(f"{where}: {usage}")
+    tname, *rest, doc = tokens
+    if not tname.isidentifier():
+        raise BadInput(f"{where}: @texture {tname!r}: the name must be an identifier (it becomes the uniform t_NAME)")
+    generator = None
+    args, options = [], {}
+    for opt in rest:
+        k, sep, v = opt.partition("=")
+        if not sep or not k:
+            raise BadInput(f"{where}: @texture {tname}: {opt!r} is not KEY=VALUE; {usage}")
+        if k == "generator":
+            generator = v
+        elif k in _TEXTURE_OPTIONS:
+            if v not in _TEXTURE_OPTIONS[k]:
+                raise BadInput(f"{where}: @texture {tname}: {k}={v!r}; expected one of {', '.join(_TEXTURE_OPTIONS[k])}")
+            options[k] = v
+        else:
+            args.append((k, _literal(v)))
+    if generator is None:
+        raise BadInput(f"{where}: @texture {tname}: no generator=MODULE:FUNCTION")
+    from glintview import textures  # the generator must exist now, so a typo is reported with its line
+
+    try:
+        textures.generator_of(generator)
+    except BadInput as e:
+        raise BadInput(f"{where}: @texture {tname}: {e}") from None
+    return TextureDecl(name=tname, generator=generator, args=tuple(args), doc=doc, where=where, **options)
 
 
 def _parse_param(method: str, spec: str, where: str) -> Param:

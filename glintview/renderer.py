@@ -4,7 +4,9 @@ Each pass is a named unit bracketed by ``timer.section(name)``, so the
 timing harness and the viewer time them alike. The shading program of a
 method is ``mesh.vert`` + ``shade.frag`` with the method's file included
 (define ``GLINT_METHOD``); programs come from the shader library, which
-reloads them when a file changes.
+reloads them when a file changes. The textures a method file declares
+(``@texture``, glintview/textures.py) are uploaded once per context and
+bound to texture units 1, 2, ... (unit 0 is the tonemap pass's input).
 """
 
 from __future__ import annotations
@@ -15,7 +17,8 @@ import math
 import moderngl
 import numpy as np
 
-from glintview import views
+from glintview import textures, views
+from glintview.errors import WorkFailed
 from glintview.camera import camera_state
 from glintview.glsl.library import ShaderLibrary
 from glintview.params import light_of
@@ -84,6 +87,7 @@ class Renderer:
         self._meshes: dict[int, _GpuMesh] = {}
         self._vaos: dict[tuple, moderngl.VertexArray] = {}
         self._fullscreen: dict[int, moderngl.VertexArray] = {}
+        self._textures: dict[tuple, moderngl.Texture] = {}
         self.hdr = self.ldr = self.depth = self.hdr_fbo = self.ldr_fbo = None
 
     # ------------------------------------------------------------ resources
@@ -151,6 +155,32 @@ class Renderer:
         self._fullscreen[id(handle)] = (handle.generation, vao)
         return vao
 
+    def method_texture(self, decl) -> moderngl.Texture:
+        """The GL texture of a method's ``@texture`` declaration, generated (or read from the cache) at first use."""
+        key = (textures.cache_key(decl), decl.filter, decl.wrap)
+        tex = self._textures.get(key)
+        if tex is None:
+            try:
+                arr = textures.load(decl)
+            except ValueError as e:
+                raise WorkFailed(str(e)) from None
+            h, w, c = arr.shape
+            tex = self.ctx.texture((w, h), c, arr.tobytes(), dtype=textures.DTYPES[arr.dtype])
+            linear = decl.filter == "linear" and arr.dtype == np.float32  # integer textures filter nearest only
+            tex.filter = (moderngl.LINEAR, moderngl.LINEAR) if linear else (moderngl.NEAREST, moderngl.NEAREST)
+            tex.repeat_x = tex.repeat_y = decl.wrap == "repeat"
+            self._textures[key] = tex
+        return tex
+
+    def bind_method_textures(self, program: moderngl.Program, method: str) -> None:
+        """Bind ``method``'s declared textures to units 1, 2, ... and point its ``t_NAME`` samplers at them."""
+        m = self.catalog.methods.get(method)
+        for unit, decl in enumerate(m.textures if m is not None else (), start=1):
+            self.method_texture(decl).use(location=unit)
+            member = program.get(decl.uniform, None)
+            if isinstance(member, moderngl.Uniform):
+                member.value = unit
+
     # ------------------------------------------------------------ drawing
     def uniforms(self, scene: Scene, camera: str | None, size: tuple[int, int], gpu: _GpuMesh) -> dict:
         """Every uniform of the host-to-shader contract (shaders/README.md) for this frame."""
@@ -179,6 +209,7 @@ class Renderer:
         uniforms = self.uniforms(scene, camera, size, gpu)
         for handle in (shade, depth):
             set_uniforms(handle.program, uniforms)
+        self.bind_method_textures(shade.program, scene.values["material.method"])
         view = views.by_name(scene.values["render.view"])
         set_uniforms(tonemap.program, {
             "uHdr": 0, "uView": views.index(view.name), "uExposure": scene.values["render.exposure"],
@@ -245,6 +276,9 @@ class Renderer:
             vao.release()
         for gpu in self._meshes.values():
             gpu.release()
+        for tex in self._textures.values():
+            tex.release()
+        self._textures.clear()
         self._vaos.clear()
         self._fullscreen.clear()
         self._meshes.clear()

@@ -1,0 +1,221 @@
+// @method Chermain et al. 2020: an EWA footprint over a multiscale grid; each cell a rotated, scaled product of two 1D slope distributions from a dictionary
+// @param microfacet_relative_area float 1.0 range=0.01:1 "share of the grid cells that hold microfacets (published slider; 1 keeps every cell)"
+// @param density_randomisation float 2.0 range=0:8 "zeta: standard deviation, in dictionary levels, of each cell's random level (published code: fixed at 2)"
+// @param max_anisotropy float 8.0 range=1:64 scale=log "longest over shortest footprint axis (published: 8); chermain20 takes this, not material.max_anisotropy"
+// @param rotation bool true "each cell's distribution turned by a random angle (published code: on; off aligns the glints)"
+// @texture dict generator=glintview.peers.dictionary:generate nlevels=16 n=192 distreso=64 alpha_dict=0.5 std_dev_lobe=0.02 seed=2020 filter=linear "the dictionary of multiscale 1D slope distributions (glintview/peers/dictionary.py)"
+//
+// Chermain, Sauvage, Dischler & Dachsbacher, "Procedural Physically based
+// BRDF for Real-Time Rendering of Glints" (Pacific Graphics 2020), after its
+// public shader (ASTex-ICube/real_time_glint, shader/glint.frag.glsl) and
+// dictionary generator (real_time_glint_dictgenerator); written anew.
+//
+//  1. Footprint (Alg. 1, lines 3-5; pbrt-v3's EWA lookup): the two screen
+//     derivatives of uv, the longer one first; where the shorter is below
+//     1/max_anisotropy of the longer, it is lengthened to that (the code
+//     scales the shorter derivative vector, not the ellipse's minor axis).
+//  2. Level (Alg. 1, lines 6-8): l = max(0, NLEVELS - 1 + log2(minor)), the
+//     grid of level l having 2^(NLEVELS - 1 - l) cells per uv unit; the
+//     levels floor(l) and floor(l) + 1 are both evaluated and mixed by
+//     fract(l).
+//  3. One level (Alg. 2): the EWA ellipse of the derivatives in that level's
+//     cells, widened by one cell (pbrt's "+1"), scanned over its bounding box
+//     with at most 100 cells per level (the code's guardrail); a cell inside
+//     weighs exp(-2 r^2) - exp(-2); the level's P22 is the weighted mean.
+//  4. One cell (Alg. 3, Eq. 8 and 11): its seed is its index scaled to level 0
+//     (s 2^l + 1549 t 2^l: the coherent index of Eq. 8). A random share
+//     (1 - microfacet_relative_area) of cells is empty. The cell's microfacet
+//     count n = cell area x density gives the distribution level
+//     log4(n) (line 6), jittered by a normal of deviation zeta (line 8),
+//     rounded and clamped to 0..NLEVELS (line 9); at NLEVELS the cell is the
+//     smooth Beckmann P22 (line 10). Otherwise the slope is turned by a random
+//     angle and divided by alpha / alpha_dict (line 16), two random
+//     distributions i, j of that level are looked up at |slope| (lines 17-18,
+//     linear filtering), beyond 4 sigma_dict it is 0, and
+//     P22 = P_i(x) P_j(y) / (scale_x scale_y) (line 19, Eq. 11).
+//  5. D = P22 / cos^4(theta_h) (Eq. 6).
+//
+// Mapping onto glintview's material: the paper's alpha_x, alpha_y are
+// material.roughness (alpha_g); its microfacet density exp(LogMicrofacetDensity)
+// per uv unit^2 is material.density (N_mu), so a cell of side 2^L uv holds
+// n = 4^L N_mu microfacets. The method's NDF is Beckmann already, so nothing
+// is mapped: its dense limit (every cell at distribution level NLEVELS) is the
+// Beckmann D_g of alpha_g exactly. The size of one glint is set by the
+// dictionary (lobe 0.02 at alpha_dict 0.5: 4% of alpha_g in slope), not by
+// material.micro_roughness, which this method does not use; nor does it use
+// material.max_anisotropy or material.density_randomization (its own switches
+// above). The renderer assembles F G D / (4 |n.l| |n.v|) with Smith G for
+// every method: the published V-cavity masking and F = 1 are not used.
+//
+// Deviations from the published code, each a repair or a port to glintview:
+//  - Cell indices come from the split texture coordinate (lib/footprint.glsl,
+//    shaders/README.md), exact far from the origin; the code scales float uv
+//    by 2^15 (float and int overflow beyond a few uv units of offset).
+//  - Levels above NLEVELS - 1 (footprints wider than one uv unit) continue the
+//    grid (cells of 2^(l - 15) uv); the code's integer pyramid size is 0 there.
+//  - The distribution indices are clamped to n - 1 (the code's hash can
+//    return exactly 1, one past the last distribution), the normal jitter
+//    uses glintview's quantile (the code's erfinv form, the same function)
+//    on a clamped uniform (the code's reaches +-infinity at u = 0 or 1), and
+//    a level whose ellipse held no cell (only when the 100-cell guardrail
+//    stops the scan first) gives the smooth P22 instead of 0 / 0.
+//  - log4 is log2 / 2 (the code divides ln by 1.38629); integer / and % are
+//    float arithmetic (slow on a software rasterizer).
+//  - The dictionary is glintview's own, generated by the published algorithm
+//    (glintview/peers/dictionary.py); the lookup keeps the code's half-texel
+//    offset (texel k holds |s| = k 4 sigma / 64, sampled as a texel centre),
+//    which reads each marginal half a texel closer to 0 (mean high at
+//    intermediate densities; docs/methods-background.md).
+#include "lib/glint_api.glsl"
+#include "lib/biscale.glsl"
+#include "lib/beckmann.glsl"
+#include "lib/binomial.glsl"
+#include "lib/footprint.glsl"
+
+uniform float p_microfacet_relative_area;
+uniform float p_density_randomisation;
+uniform float p_max_anisotropy;
+uniform bool p_rotation;
+uniform sampler2D t_dict;
+
+// The dictionary's shape: the arguments of the @texture line above
+// (tests/test_peers_chermain.py checks that they agree).
+#define CH_NLEVELS 16
+#define CH_N 192.0
+#define CH_ALPHA_DICT 0.5
+#define CH_MAX_ITER 100
+
+// Hugo Elias' integer hash, as the published code seeds every cell (a uniform in [0, 1]).
+float ch_hash(uint n) {
+    n = (n << 13u) ^ n;
+    n = n * (n * n * 15731u + 789221u) + 1376312589u;
+    return float(n & 0x7fffffffu) / float(0x7fffffff);
+}
+
+// Alg. 3: the P22 of one cell of Chermain level l (cells of 2^(l - 15) uv),
+// index `cell` (level-l integer coordinates). Also returns the distribution
+// level chosen (dist_level: -1 empty cell, CH_NLEVELS smooth) for the tests.
+float ch_cell_p22(vec2 slope, int l, uvec2 cell, vec2 alpha, out float dist_level) {
+    uint scale = 1u << uint(l);
+    uint seed = cell.x * scale + 1549u * cell.y * scale;
+    if (ch_hash(seed * 13u) > p_microfacet_relative_area) {
+        dist_level = -1.0;
+        return 0.0;
+    }
+    float log2n = 2.0 * float(l - (CH_NLEVELS - 1)) + log2(uDensity);
+    float ld = 0.5 * log2n;
+    float u = clamp(ch_hash(seed * 2171u), 1e-7, 1.0 - 1e-7);
+    ld += p_density_randomisation * normal_quantile(u);
+    float li = clamp(floor(ld + 0.5), 0.0, float(CH_NLEVELS));   // round half up, as GLSL round() may not
+    dist_level = li;
+    if (li >= float(CH_NLEVELS)) return beckmann_p22(slope, alpha);
+    float theta = p_rotation ? 6.28318530718 * ch_hash(seed) : 0.0;
+    float c = cos(theta);
+    float s = sin(theta);
+    vec2 k = slope * (CH_ALPHA_DICT / alpha);   // slope over alpha / alpha_dict
+    vec2 r = abs(vec2(k.x * c + k.y * s, -k.x * s + k.y * c));
+    float lim = CH_ALPHA_DICT * 0.70710678 * 4.0;
+    if (r.x > lim || r.y > lim) return 0.0;
+    float fi = min(floor(ch_hash(seed * 16807u) * CH_N), CH_N - 1.0);
+    float fj = min(floor(ch_hash(seed * 48271u) * CH_N), CH_N - 1.0);
+    float bi = floor(fi / 3.0);
+    float bj = floor(fj / 3.0);
+    float rows = float(CH_NLEVELS) * CH_N / 3.0;
+    float base = li * (CH_N / 3.0);
+    vec3 Pi = textureLod(t_dict, vec2(r.x / lim, (base + bi + 0.5) / rows), 0.0).rgb;
+    vec3 Pj = textureLod(t_dict, vec2(r.y / lim, (base + bj + 0.5) / rows), 0.0).rgb;
+    float ci = fi - 3.0 * bi;
+    float cj = fj - 3.0 * bj;
+    float pi_ = ci < 0.5 ? Pi.r : (ci < 1.5 ? Pi.g : Pi.b);
+    float pj_ = cj < 0.5 ? Pj.r : (cj < 1.5 ? Pj.g : Pj.b);
+    return pi_ * pj_ * (CH_ALPHA_DICT * CH_ALPHA_DICT) / (alpha.x * alpha.y);
+}
+
+// Alg. 2: the EWA-weighted P22 of level l. origin / inside: the cell of the
+// pixel centre at this level and the centre's place in it (cell units).
+float ch_level(int l, Footprint f, vec2 slope, vec2 d0, vec2 d1, vec2 alpha, inout float cells) {
+    uvec2 origin;
+    vec2 inside;
+    cell_of_centre(f, l - (CH_NLEVELS - 1), origin, inside);
+    float pyr = exp2(float(CH_NLEVELS - 1 - l));
+    vec2 st = inside - 0.5;   // the code's st * size - 0.5, relative to the origin cell
+    d0 *= pyr;
+    d1 *= pyr;
+    float A = d0.y * d0.y + d1.y * d1.y + 1.0;
+    float B = -2.0 * (d0.x * d0.y + d1.x * d1.y);
+    float C = d0.x * d0.x + d1.x * d1.x + 1.0;
+    float invF = 1.0 / (A * C - B * B * 0.25);
+    A *= invF;
+    B *= invF;
+    C *= invF;
+    float det = -B * B + 4.0 * A * C;
+    float invDet = 1.0 / det;
+    float uS = sqrt(det * C);
+    float vS = sqrt(A * det);
+    int s0 = int(ceil(st.x - 2.0 * invDet * uS));
+    int s1 = int(floor(st.x + 2.0 * invDet * uS));
+    int t0 = int(ceil(st.y - 2.0 * invDet * vS));
+    int t1 = int(floor(st.y + 2.0 * invDet * vS));
+    float sum = 0.0;
+    float sumW = 0.0;
+    int iter = 0;
+    for (int it = t0; it <= t1 && iter <= CH_MAX_ITER; ++it) {
+        float tt = float(it) - st.y;
+        for (int is = s0; is <= s1 && iter <= CH_MAX_ITER; ++is) {
+            float ss = float(is) - st.x;
+            float r2 = A * ss * ss + B * ss * tt + C * tt * tt;
+            if (r2 < 1.0) {
+                float w = exp(-2.0 * r2) - exp(-2.0);
+                float dl;
+                sum += w * ch_cell_p22(slope, l, origin + uvec2(ivec2(is, it)), alpha, dl);
+                sumW += w;
+                cells += 1.0;
+            }
+            ++iter;
+        }
+    }
+    return sumW > 0.0 ? sum / sumW : beckmann_p22(slope, alpha);
+}
+
+GlintResult glint_ndf(GlintInput g) {
+    vec2 alpha = uRoughness;
+    vec3 wh = g.wm;
+    vec2 slope = -wh.xy / max(wh.z, 1e-6);
+    vec2 d0 = g.duvdx;
+    vec2 d1 = g.duvdy;
+    if (dot(d0, d0) < dot(d1, d1)) {
+        vec2 t = d0;
+        d0 = d1;
+        d1 = t;
+    }
+    float major = length(d0);
+    float minor = length(d1);
+    float maxA = max(p_max_anisotropy, 1.0);
+    if (minor * maxA < major && minor > 0.0) {
+        float k = major / (minor * maxA);
+        d1 *= k;
+        minor *= k;
+    }
+    // the split coordinate of the pixel centre (no stretch): exact cell indices far out
+    Footprint f = footprint(g.uv, g.uvTile, g.duvdx, g.duvdy, vec2(1.0), 1.0);
+    GlintResult r;
+    r.cells = 0.0;
+    float p22;
+    float lod = 0.0;
+    if (!(minor > 0.0)) {
+        p22 = beckmann_p22(slope, alpha);   // no footprint: the smooth BRDF (published)
+    } else {
+        lod = clamp(float(CH_NLEVELS - 1) + log2(minor), 0.0, 29.0);
+        float il = floor(lod);
+        float w = lod - il;
+        p22 = mix(ch_level(int(il), f, slope, d0, d1, alpha, r.cells),
+                  ch_level(int(il) + 1, f, slope, d0, d1, alpha, r.cells), w);
+    }
+    float c2 = max(wh.z, 1e-6);
+    c2 *= c2;
+    r.D = wh.z > 0.0 ? p22 / (c2 * c2) : 0.0;
+    r.level = lod - float(CH_NLEVELS - 1);   // log2 of the cell size in uv
+    r.expected = uDensity * abs(g.duvdx.x * g.duvdy.y - g.duvdx.y * g.duvdy.x) * biscale(g.wm).p;
+    r.anisotropy = minor > 0.0 ? major / minor : 1.0;
+    return r;
+}
