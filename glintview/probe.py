@@ -84,8 +84,9 @@ def default_sweep(values: Mapping[str, object]) -> list[dict]:
     """docs/accuracy.md section 2 in a form that runs in seconds: one axis at a time.
 
     Footprint size over 8 octaves in quarter-octave steps (crossing every
-    level transition), tilts 0 to 80 degrees, uv offsets 0, 1e3, 1e5, and
-    alpha_l / alpha_g from 0.05 to 0.9; the other settings are the scene's.
+    level transition), tilts 0 to 80 degrees, uv offsets 0, 1e3, 1e5, 1e7,
+    alpha_l / alpha_g from 0.05 to 0.9 and two anisotropic roughnesses; the
+    other settings are the scene's.
     """
     extent = values["probe.extent"]
     points: list[dict] = []
@@ -97,11 +98,15 @@ def default_sweep(values: Mapping[str, object]) -> list[dict]:
         # the light follows the view's mirror direction (10 degrees higher),
         # so the half vector stays near the normal, where glints are
         points.append({"probe.tilt": tilt, "light.elevation": min(90.0 - tilt + 10.0, 90.0), "light.azimuth": -90.0})
-    for offset in (1e3, 1e5):
+    for offset in (1e3, 1e5, 1e7):
         points.append({"probe.uv_offset": offset})
     ag = values["material.roughness"]
     for ratio in (0.05, 0.2, 0.5, 0.9):
         points.append({"material.micro_roughness": tuple(a * ratio for a in ag)})
+    # anisotropic roughness (the exact model per axis: ruler.p22), stretched
+    # 3:1 one way and the other, the light on either side
+    for (gu, gv), (lu, lv), az in (((0.15, 0.45), (0.03, 0.06), 90.0), ((0.4, 0.2), (0.08, 0.02), -90.0)):
+        points.append({"material.roughness": (gu, gv), "material.micro_roughness": (lu, lv), "light.azimuth": az})
     return points
 
 

@@ -60,15 +60,18 @@ def run(args) -> int:
              "p_zero": p.model.p_zero, **p.figures.as_dict()} for p in points]}, indent=1))
         return 0
     print(f"method {method}, {args.size}x{args.size} px, {args.repeats or 'adaptive'} image(s) per point")
-    head = f"{'point':<34} {'N':>10} {'P_g':>8} {'N P_g':>9} {'bias':>8} {'+-se':>7} {'contrast':>8} {'zero err':>9}"
+    head = (f"{'point':<34} {'N':>10} {'P_g':>8} {'N P_g':>9} {'bias':>8} {'+-se':>7} {'contrast':>8} {'zero err':>9} "
+            f"{'corr u':>7} {'corr v':>7} {'corr d':>7} {'+-se':>6}")
     print(head)
     print("-" * len(head))
-    worst = 0.0
+    worst = worst_corr = 0.0
     for p in points:
         f, m = p.figures, p.model
         worst = max(worst, abs(f.bias))
+        worst_corr = max(worst_corr, f.correlation_max / f.correlation_se if f.correlation_se > 0 else 0.0)
         flag = "" if f.finite else "  NON-FINITE"
         print(f"{_key(p.changes):<34} {m.N:>10.4g} {m.P_g:>8.4f} {m.expected:>9.4g} {f.bias:>+8.4f} {f.bias_se:>7.4f} "
-              f"{f.contrast:>8.3f} {f.zero_fraction_error:>+9.4f}{flag}")
-    print(f"largest |bias| over the sweep: {worst:.4f}")
+              f"{f.contrast:>8.3f} {f.zero_fraction_error:>+9.4f} {f.correlation_u:>+7.3f} {f.correlation_v:>+7.3f} "
+              f"{f.correlation_diagonal:>+7.3f} {f.correlation_se:>6.3f}{flag}")
+    print(f"largest |bias| over the sweep: {worst:.4f}; largest neighbour correlation: {worst_corr:.1f} standard errors")
     return 0
