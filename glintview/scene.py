@@ -57,6 +57,7 @@ class Scene:
     size: tuple[int, int]
     is_probe: bool = False
     registry: Registry | None = field(default=None, compare=False, repr=False)
+    animation: object = None  # the [animation] table: a glintview.animate.table.Animation, or None
 
     def with_values(self, changes: Mapping[str, object], where: str | None = None) -> "Scene":
         """A copy with parameters changed; values are validated and normalised by their declaration.
@@ -97,6 +98,7 @@ TABLES: dict[str, str] = {
     "light": "the light (keys: the light.* parameters)",
     "material": "the material (keys: the material.* parameters); [material.METHOD] holds a method's own switches",
     "render": "image size and what is written (keys: size and the render.* parameters)",
+    "animation": "the scene's default animation for `glintview animate` (glintview/animate/table.py; below)",
 }
 SCENE_KEYS: dict[str, str] = {
     "name": "a short name (default: the file's stem); shown by the viewer and in messages",
@@ -230,9 +232,15 @@ def parse(data: dict, registry: Registry, where: str, path: Path | None = None) 
     size = _size(render.get("size", list(DEFAULT_SIZE)), "render.size", where)
 
     cameras, default_camera = _cameras(_table(data, "camera", where), where)
+    animation = None
+    if "animation" in data:
+        from glintview.animate import table as animation_table
+
+        animation = animation_table.parse(data["animation"], where, registry, cameras, is_probe)
     scene = Scene(
         path=path, name=name, description=description, generator=generator, args=args, cameras=cameras,
         default_camera=default_camera, values=merged, size=size, is_probe=is_probe, registry=registry,
+        animation=animation,
     )
     if is_probe:
         scene = _with_probe(scene)

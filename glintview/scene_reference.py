@@ -147,6 +147,9 @@ def reference(catalog: Catalog, methods: Iterable[str] | None = None) -> str:
         method = catalog.methods[m]
         out += [f"### [material.{m}]", "", method.doc or "(no `@method` line)", ""]
         out += (_param_rows(method.params, f"material.{m}") if method.params else ["No switches."]) + [""]
+    from glintview.animate import table as animation_table
+
+    out += animation_table.reference()
     out += [
         "## A minimal scene",
         "",
