@@ -73,7 +73,7 @@ PAPER: dict[str, PaperRow] = {
 }
 
 DEFAULT_SCENES = ("fullscreen", "snow", "dress", "car", "sponza")
-DEFAULT_METHODS = ("zk16", "smooth")
+DEFAULT_METHODS = ("fpp", "zk16", "smooth")
 DEFAULT_CAMERAS = ("isotropic", "grazing")
 DEFAULT_SIZE = (1920, 1080)
 # (measured frames, warm-up frames) per row when not given: a software

@@ -84,7 +84,7 @@ def keeping(new: Catalog, old: Catalog, names: Iterable[str]) -> Catalog:
 
 
 def _assemble(shaders_root: Path, found: dict, broken: dict) -> Catalog:
-    default = "zk16" if "zk16" in found else next(iter(found))
+    default = next((m for m in ("fpp", "zk16") if m in found), next(iter(found)))
     method = params.Param(
         "material.method", "choice", default,
         "glint method: a file under shaders/glints/ (smooth is the BRDF glints converge to)",

@@ -72,7 +72,7 @@ def test_every_figure_is_positive_and_every_pass_has_the_frames(report):
         assert r.size == SIZE and r.frames == FRAMES and r.warmup == WARMUP
         assert 0 < r.coverage <= 1
         assert r.polys > 0
-        if r.method == "zk16":
+        if r.method in ("zk16", "fpp"):
             assert 0 < r.cells_mean <= r.cells_max
         else:  # the smooth BRDF evaluates no cells
             assert r.cells_mean == r.cells_max == 0
@@ -185,7 +185,8 @@ def test_ctrl_c_prints_what_was_measured(cli, monkeypatch):
     status, out, err = cli("fullscreen", "--format", "json", *TINY)
     assert status == 130
     doc = json.loads(out)
-    assert doc["complete"] is False and doc["planned_rows"] == 4 and len(doc["rows"]) == 1
+    # fullscreen: two cameras, three default methods (fpp, zk16, smooth)
+    assert doc["complete"] is False and doc["planned_rows"] == 6 and len(doc["rows"]) == 1
     assert "interrupted" in err
 
 
@@ -196,9 +197,9 @@ def test_ctrl_c_before_the_first_row_prints_no_empty_table(cli, monkeypatch):
     monkeypatch.setattr(bench, "measure", interrupt)
     status, out, err = cli("fullscreen", *TINY)
     assert status == 130
-    assert "0 of 4 rows measured" in out and "No row was measured." in out
+    assert "0 of 6 rows measured" in out and "No row was measured." in out
     assert "()" not in out and "/smooth" not in out and "| Scene |" not in out, out
-    assert "interrupted: 0 of 4 rows measured" in err
+    assert "interrupted: 0 of 6 rows measured" in err
 
 
 class _DroppingTimer:

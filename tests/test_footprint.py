@@ -26,8 +26,8 @@ PIXEL = 1.0 / 256.0
 
 
 def measure(ctx, session, changes, angle, aspect=1.0, pixel=PIXEL, tile=(0, 0), repeats=4, size=256):
-    scene = session.load_scene("probe").with_values({"material.density": DENSITY, "material.density_randomization": 0.0,
-                                                    **changes})
+    scene = session.load_scene("probe").with_values({"material.method": "zk16", "material.density": DENSITY,
+                                                    "material.density_randomization": 0.0, **changes})
     v = scene.values
     uniforms = {**parameter_uniforms(session.catalog, v), "uPixel": pixel, "uAspect": aspect,
                 "uAngle": math.radians(angle), "uHalf": HALF}

@@ -16,7 +16,8 @@ def test_shipped_methods_are_discovered_with_their_switches():
     keys = {p.key for p in zk.params}
     assert {"material.zk16.swizzle", "material.zk16.hv_jitter", "material.zk16.coverage"} <= keys
     assert cat.registry["material.zk16.hv_scale"].scale == "log"
-    assert cat.registry["material.method"].default == "zk16"
+    assert cat.registry["material.method"].default == "fpp"
+    assert {"material.fpp.layout", "material.fpp.level_bias"} <= {p.key for p in cat.methods["fpp"].params}
 
 
 def test_a_new_file_is_a_new_method(tmp_path):

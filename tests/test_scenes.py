@@ -42,7 +42,7 @@ def test_scene_renders_from_every_camera(session, path):
 def test_paper_scene_has_isotropic_and_grazing_cameras(name):
     sc = _load(paths.scenes_root() / f"{name}.toml")
     assert set(bench.DEFAULT_CAMERAS) <= set(sc.cameras)
-    assert sc.values["material.method"] == "zk16"
+    assert sc.values["material.method"] == "fpp"  # the default method of every shipped scene
 
 
 @pytest.mark.parametrize("name", bench.DEFAULT_SCENES)

@@ -19,7 +19,19 @@ def cat():
 
 @pytest.fixture
 def model(cat):
-    return ViewerModel(load(paths.scenes_root() / "fullscreen.toml", cat.registry), cat.registry)
+    m = ViewerModel(load(paths.scenes_root() / "fullscreen.toml", cat.registry), cat.registry)
+    m.set("material.method", "zk16", "A")  # these tests use zk16's switches (the scene's default is fpp)
+    m.copy_side("A", "B")
+    return m
+
+
+def test_a_b_against_the_talk_in_one_call(cat):
+    m = ViewerModel(load(paths.scenes_root() / "fullscreen.toml", cat.registry), cat.registry)
+    assert m.get("material.method", "A") == "fpp"
+    m.set("material.density", 3e5)
+    m.compare_with("zk16")
+    assert m.compare and m.get("material.method", "B") == "zk16" and m.get("material.method", "A") == "fpp"
+    assert m.get("material.density", "B") == 3e5  # B starts as a copy of A
 
 
 # ---------------------------------------------------------------- constraints

@@ -33,7 +33,7 @@ CONFIGS = [
 
 @pytest.fixture(scope="module")
 def probe(session):
-    return session.load_scene("probe", overrides={"material.density_randomization": 0.0})
+    return session.load_scene("probe", overrides={"material.density_randomization": 0.0, "material.method": "zk16"})
 
 
 def _changes(c):

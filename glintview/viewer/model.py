@@ -172,6 +172,12 @@ class ViewerModel:
         if editing is not None:
             self.editing = self.side(editing)
 
+    def compare_with(self, method: str) -> None:
+        """One click to A/B: the split on, B a copy of A with ``method`` (e.g. zk16, the talk's method)."""
+        self.copy_side("A", "B")
+        self.set("material.method", method, "B")
+        self.set_compare(on=True)
+
     def as_dict(self, side=None) -> dict:
         """The values as plain JSON types (tuples as lists)."""
         return {k: list(v) if isinstance(v, tuple) else v for k, v in self.values[self.side(side)].items()}

@@ -13,7 +13,7 @@ from __future__ import annotations
 from imgui_bundle import imgui
 
 from glintview import views
-from glintview.viewer import layout, legend, presets, timings
+from glintview.viewer import layout, legend, presets, record, timings
 from glintview.viewer.model import SIDES
 from glintview.viewer.widgets import BAD, HINT, ParamWidgets
 
@@ -22,6 +22,10 @@ SIDE_COLOURS = (imgui.ImVec4(0.55, 0.8, 1.0, 1.0), imgui.ImVec4(1.0, 0.7, 0.45, 
 WINDOW_FLAGS = (imgui.WindowFlags_.no_move | imgui.WindowFlags_.no_resize | imgui.WindowFlags_.no_collapse
                 | imgui.WindowFlags_.no_saved_settings | imgui.WindowFlags_.no_title_bar)
 OPEN = imgui.TreeNodeFlags_.default_open
+
+
+# The one-click comparison: the talk's method beside the default (fpp), or the default beside zk16.
+COMPARE_WITH = "zk16"
 
 
 class Panel:
@@ -112,6 +116,8 @@ class Panel:
             self._compare()
         if self._header("Presets and capture", False):
             self._files()
+        if self._header("Record", False):
+            record.draw(self.v)
         if self._header("Shaders", False):
             self._shaders()
         if self._header("Timings"):
@@ -233,6 +239,11 @@ class Panel:
         changed, on = imgui.checkbox("split the view", m.compare)
         if changed:
             m.set_compare(on=on)
+        other = COMPARE_WITH if m.get("material.method", "A") != COMPARE_WITH else "fpp"
+        if other in m.registry["material.method"].choices:
+            imgui.same_line()
+            if imgui.button(f"A/B against {other}"):
+                m.compare_with(other)
         if not m.compare:
             imgui.text_disabled("A on the left, B on the right: each its own\nmethod and values, one camera")
             return
