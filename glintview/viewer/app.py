@@ -25,6 +25,7 @@ from glintview.viewer import compare, presets
 from glintview.viewer.model import SIDES, ViewerModel
 from glintview.viewer.options import Options, Prepared, prepare
 from glintview.viewer.orbit import Orbit
+from glintview.viewer.record import Recorder
 from glintview.viewer.refine import Refiner
 from glintview.viewer.timings import FrameClock, median
 
@@ -65,6 +66,7 @@ class Viewer:
         self._viewport_px = (1, 1)
         self.view_rect = (0, 0, 1, 1)
         self.render_count = 0  # scene renders so far (new timer samples)
+        self.recorder = Recorder(prepared.scene.name)  # Shift+R: the view into a video (viewer/record.py)
 
     # ============================================================ setup
     def _open(self) -> None:
@@ -132,6 +134,11 @@ class Viewer:
     def _close(self) -> None:
         from imgui_bundle import imgui, implot
 
+        recorder = getattr(self, "recorder", None)
+        if recorder is not None and recorder.active:  # closing the window (or Ctrl-C) finishes the file
+            recorder.stop()
+            print(recorder.message[0], flush=True)
+
         for name in ("backend",):
             obj = getattr(self, name, None)
             if obj is not None:
@@ -170,7 +177,7 @@ class Viewer:
         seen = (-1, -1)
         while True:
             idle = (not self.opts.scripted and not self.refiner.continuous and self._calm > 4
-                    and not self.render_pending())
+                    and not self.render_pending() and not self.recorder.active)
             if idle:
                 glfw.wait_events_timeout(self.reloader.interval)  # sleep until input or the next reload poll
             else:
@@ -207,7 +214,11 @@ class Viewer:
             cpu_s = time.perf_counter() - t0
             # a reload's first image comes at the drag resolution (fast), refined right after
             scale = self.refiner.decide(now, dirty, interacting, full_pixels, quick=reloaded)
+            if self.recorder.active:
+                scale = 1.0  # recording: every frame, at the viewport's full size
             rendered = scale is not None and self._render(scale)
+            if rendered and self.recorder.active:
+                self._record()
             self.presenter.ensure_composite(fb)
             self.presenter.compose((0, 0, *self._viewport_px))
             t2 = time.perf_counter()
@@ -293,7 +304,10 @@ class Viewer:
         if hot or (self._drag is not None and self._drag[0] == "divider"):
             imgui.set_mouse_cursor(imgui.MouseCursor_.resize_ew)
         if not io.want_capture_keyboard and imgui.is_key_pressed(imgui.Key.r, False):
-            self.reset_camera()
+            if io.key_shift:
+                self.recorder.toggle()
+            else:
+                self.reset_camera()
         if not self.presenter.has_image:
             text = "no image: see the shader error in the panel" if self.reloader.problems() else "rendering..."
             size = imgui.calc_text_size(text)
@@ -403,6 +417,11 @@ class Viewer:
         self.refiner.note(scale, size[0] * size[1], (time.perf_counter() - t0) * 1e3)
         self.render_count += 1
         return True
+
+    def _record(self) -> None:
+        image = self.presenter.read_display()
+        if image is not None:
+            self.recorder.add(image, compare.labels(self.model) if self.model.compare else None)
 
     def timers_shown(self) -> dict:
         return {"A": self.timers["A"], "B": self.timers["B"]} if self.model.compare else {"A": self.timers["A"]}

@@ -25,7 +25,9 @@ Actions (optional fields in brackets):
 * ``wait_idle`` [timeout]: until no coarse image awaits refinement; ``wait_frames`` n;
 * ``screenshot`` path [what window|scene]; ``report`` path (JSON: values, uniforms, shader
   problems, reload latencies, timings, CPU per frame);
-* ``save_preset`` path; ``load_preset`` path; ``quit``.
+* ``save_preset`` path; ``load_preset`` path; ``quit``;
+* ``record`` [path] [frames] [fps]: start recording the view (glintview/viewer/record.py), every frame
+  from this one on; it stops by itself after ``frames``, at ``stop_record``, or when the run ends.
 
 The script is checked before the window opens: an unknown action or a
 missing field is bad input (exit 2) naming the file and the action.
@@ -63,6 +65,8 @@ ACTIONS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
     "report": (("path",), ()),
     "save_preset": (("path",), ()),
     "load_preset": (("path",), ()),
+    "record": ((), ("path", "frames", "fps")),
+    "stop_record": ((), ()),
     "quit": ((), ()),
 }
 
@@ -134,7 +138,7 @@ def parse(data, where: str) -> list[Action]:
         for k in ("button", "frames"):
             if k in args and (isinstance(args[k], bool) or not isinstance(args[k], int) or args[k] < 0):
                 raise BadInput(f"{where}: action {i} ({do}): {k} must be a whole number, got {args[k]!r}")
-        for k in ("position", "dx", "dy", "steps", "divider", "timeout"):
+        for k in ("position", "dx", "dy", "steps", "divider", "timeout", "fps"):
             if k in args and (isinstance(args[k], bool) or not isinstance(args[k], (int, float))):
                 raise BadInput(f"{where}: action {i} ({do}): {k} must be a number, got {args[k]!r}")
         if "axis" in args and args["axis"] not in ("u", "v", None):
@@ -403,6 +407,17 @@ class Runner:
 
     def _do_load_preset(self, a):
         self.viewer.load_preset(a.args["path"], strict=True)
+        return
+        yield
+
+    def _do_record(self, a):
+        rec = self.viewer.recorder
+        rec.start(a.args.get("path"), a.args.get("frames"), a.args.get("fps"))
+        return
+        yield
+
+    def _do_stop_record(self, a):
+        self.viewer.recorder.stop()
         return
         yield
 
