@@ -9,8 +9,9 @@ from glintview.glsl.library import ShaderLibrary
 from glintview.renderer import set_uniforms
 
 
-def run_probe_program(session, tmp_path, method: str, body: str, uniforms: dict, width: int):
-    """Draw a 1-row program whose main() is ``body`` (it sees ``int i`` = pixel x and writes ``out_``).
+def run_probe_program(session, tmp_path, method: str, body: str, uniforms: dict, width: int, decls: str = ""):
+    """Draw a 1-row program whose main() is ``body`` (it sees ``int i`` = pixel x and writes ``out_``);
+    ``decls``: global declarations (uniform arrays of inputs) before it.
 
     The program includes the method file from a copy of shaders/ (so the
     repository stays untouched) and has the method's textures bound as the
@@ -22,7 +23,7 @@ def run_probe_program(session, tmp_path, method: str, body: str, uniforms: dict,
     (root / "tools" / "peer_probe.frag").write_text(
         "#version 410 core\n#include \"lib/common.glsl\"\n#include \"lib/material.glsl\"\n"
         "#include \"lib/beckmann.glsl\"\n#include \"lib/glint_api.glsl\"\n#include GLINT_METHOD\n"
-        "out vec4 fragColor;\nvoid main() {\n    int i = int(gl_FragCoord.x);\n    vec4 out_ = vec4(0.0);\n"
+        + decls + "out vec4 fragColor;\nvoid main() {\n    int i = int(gl_FragCoord.x);\n    vec4 out_ = vec4(0.0);\n"
         + body + "\n    fragColor = out_;\n}\n")
     ctx = session.ctx
     lib = ShaderLibrary(ctx, root)
