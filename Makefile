@@ -3,7 +3,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 READY := $(VENV)/.ready
 
-.PHONY: run test check bench chart docs scene-reference clean
+.PHONY: run test check bench chart docs scene-reference demo clean
 
 run: $(READY) ; $(PY) -m glintview start
 test: $(READY) ; $(PY) -m pytest -q
@@ -17,6 +17,10 @@ docs: scene-reference ; $(PY) -m glintview study -o docs/study
 scene-reference: $(READY)
 	$(PY) -m glintview scene-reference -o docs/scene-reference.md \
 	  $(foreach m,$(basename $(notdir $(shell git ls-files 'shaders/glints/*.glsl'))),--method $(m))
+# the default animation ([animation] table) of every shipped scene, as out/SCENE.mp4
+demo: $(READY)
+	mkdir -p out
+	$(foreach s,$(basename $(notdir $(wildcard scenes/*.toml))),$(PY) -m glintview animate $(s) -o out/$(s).mp4 &&) true
 clean: ; rm -rf $(VENV) out build dist
 
 $(READY): pyproject.toml

@@ -116,3 +116,13 @@ def test_a_broken_animation_table_names_the_key(tmp_path, body, key):
     with pytest.raises(BadInput) as e:
         _scene(text, tmp_path)
     assert key in str(e.value) and "s.toml" in str(e.value)
+
+
+def test_every_shipped_scene_declares_a_default_animation():
+    # make demo renders these: each scene's [animation] table builds a motion of two frames or more
+    for path in sorted(paths.scenes_root().glob("*.toml")):
+        s = scene_mod.load(path, REG)
+        assert s.animation is not None, path.name
+        m = motion.build(s.animation, s, None, s.size)
+        assert m.frames >= 2 and m.kind == s.animation.motion
+        m.step(m.frames - 1)

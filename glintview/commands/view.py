@@ -1,7 +1,8 @@
 """Open the look-development viewer: the scene, a panel of sliders, hot reload, live timings.
 
 Mouse: left drag orbits, right or middle drag (or shift + left) pans, the
-wheel zooms; R resets the camera to its preset. The panel's sliders come
+wheel zooms; R resets the camera to its preset; Shift+R records the view
+into a video (as glintview animate writes them). The panel's sliders come
 from the parameter declaration; saving any shader file reloads it (a broken
 one keeps the last good image and shows file:line), and a method file added
 to, edited in or removed from shaders/glints/ updates the method list and its
