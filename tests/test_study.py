@@ -150,3 +150,29 @@ def test_study_command_rejects_bad_input(tmp_path):
     assert r.returncode == 2 and "nosuchpoint" in r.stderr and "zk16-split" in r.stderr
     r = glintview("study", "-o", tmp_path, "--replot")
     assert r.returncode == 2 and "study.json" in r.stderr
+
+
+def test_fpp_in_the_study_meets_its_acceptance_figures(session, tmp_path):
+    # The study's own figures for fpp (a quick study: 64 px images, a 1% SE of the bias per point).
+    # Each accuracy row within 4.5 of its own standard errors (bias: batch means; contrast: block
+    # jackknife) and the absolute bounds; flicker within 0.85..1.15 (its jackknife SE at 64 px
+    # and 5 frames is about 0.02); burstiness at most 1.5; neighbour correlation and the level-bias
+    # changes within 5 SE (over ~15 rows and 3 lags).
+    data = study.run_study(session, tmp_path, study.QUICK, "glintview study --quick --only fpp (test)", only=["fpp"],
+                           show_progress=False)
+    p = next(q for q in data["points"] if q["key"] == "fpp")
+    for r in p["accuracy"]["sweep"]:
+        assert r["finite"] and abs(r["bias"]) < max(4.5 * r["bias_se"], 0.01), (r["changes"], r["bias"], r["bias_se"])
+        if math.isfinite(r["contrast"]):
+            assert abs(r["contrast"] - 1) < max(0.05, 4.5 * r["contrast_se"]), (r["changes"], r["contrast"])
+        assert abs(r["zero_fraction_error"]) < 0.01, (r["changes"], r["zero_fraction_error"])
+    s = p["accuracy"]["summary"]
+    assert s["max_correlation_over_se"] < 5.0, s
+    for f in p["flicker"]["configs"]:
+        assert 0.85 < f["ratio"] < 1.15, f
+    assert p["burstiness"]["burstiness"] < 1.5 and p["burstiness"]["mean_event_fraction"] > 0.05
+    for t in p["transition"]["curve"]:
+        assert abs(t["contrast"] - 1) < max(0.05, 4.5 * t["contrast_se"]), t
+    li = p["level_invariance"]
+    assert li["contrast_change_over_se"] < 5.0 and li["correlation_change_over_se"] < 5.0, li
+    assert "fpp" in (tmp_path / "report.md").read_text()

@@ -19,7 +19,7 @@ import numpy as np
 from glintview import ruler, stability
 from glintview.errors import BadInput, WorkFailed
 from glintview.probe import ndf_ratio, repeat_shift, repeats_for
-from glintview.study.points import COST_EXTENT, PARALLEL_MIN, CHART4_KEYS, COST_TILTS, FLICKER_CONFIGS, MID_TRANSITION, Settings, StudyPoint, _mirror_light, accuracy_sweep, count_sweep, offset_sweep, study_points
+from glintview.study.points import COST_EXTENT, PARALLEL_MIN, CHART4_KEYS, COST_TILTS, FLICKER_CONFIGS, LEVEL_BIASES, MID_TRANSITION, Settings, StudyPoint, _mirror_light, accuracy_sweep, count_sweep, offset_sweep, study_points
 from glintview.study.results import _jsonable, load_data
 from glintview.study.report import write_outputs
 
@@ -78,9 +78,36 @@ def measure_probe(session, scene, size: int, target_se: float, axis: str = "", c
         "sigma_exact": m.sigma, "p_zero": m.p_zero, "repeats": len(images), "pixels": f.pixels,
         "bias": f.bias, "bias_se": f.bias_se, "contrast": f.contrast, "contrast_se": c.se,
         "zero_fraction_error": f.zero_fraction_error, "accuracy_error": f.accuracy_error, "finite": f.finite,
+        "correlation_u": f.correlation_u, "correlation_v": f.correlation_v,
+        "correlation_diagonal": f.correlation_diagonal, "correlation_se": f.correlation_se,
         "tail_defects": stability.tail_defects(images, m.expected),
         "lod": stability.continuous_lod(scene.values, size),
     }
+
+
+def _corr(row: dict) -> float:
+    """The largest |neighbour correlation| of a sweep row (u, v, diagonal)."""
+    cs = [row.get(k) for k in ("correlation_u", "correlation_v", "correlation_diagonal")]
+    cs = [abs(c) for c in cs if c is not None and math.isfinite(c)]
+    return max(cs) if cs else 0.0
+
+
+def level_invariance(session, scene, size: int, target_se: float, key: str, biases=LEVEL_BIASES) -> dict:
+    """docs/accuracy.md section 4: the figures at level biases -2 .. +2 of one footprint (mid-way between levels).
+
+    A method that models one fixed set of microdetails shows the same
+    figures at every bias (only its cost moves); the summary gives the
+    largest change of the contrast and of the neighbour correlation from
+    bias 0, over the standard error of that change.
+    """
+    mid = scene.with_values({"probe.extent": scene.values["probe.extent"] * MID_TRANSITION})
+    rows = [measure_probe(session, mid.with_values({key: b}), size, target_se, "level bias", {key: b}) for b in biases]
+    zero = rows[list(biases).index(0.0)]
+    dc = max(abs(r["contrast"] - zero["contrast"]) / max(math.hypot(r["contrast_se"], zero["contrast_se"]), 1e-12)
+             for r in rows)
+    dr = max(abs(_corr(r) - _corr(zero)) / (math.sqrt(2.0) * r["correlation_se"]) for r in rows)
+    return {"key": key, "rows": rows, "contrast_change_over_se": float(dc), "correlation_change_over_se": float(dr),
+            "contrast_range": [float(min(r["contrast"] for r in rows)), float(max(r["contrast"] for r in rows))]}
 
 
 def summarise_accuracy(rows: Sequence[dict], fixed_density: bool = True) -> dict:
@@ -94,6 +121,10 @@ def summarise_accuracy(rows: Sequence[dict], fixed_density: bool = True) -> dict
         "mean_contrast_error": float(np.mean([abs(math.log(c)) if c > 0 else math.inf for c in contrasts])),
         "contrast_min": float(min(contrasts)), "contrast_max": float(max(contrasts)),
         "mean_abs_zero_fraction_error": float(np.mean([abs(r["zero_fraction_error"]) for r in rows])),
+        # docs/accuracy.md section 4: 0 under the exact model (disjoint footprints)
+        "max_abs_correlation": float(max(_corr(r) for r in rows)),
+        "max_correlation_over_se": float(max((_corr(r) / r["correlation_se"] for r in rows
+                                              if r.get("correlation_se") and r["correlation_se"] > 0), default=math.nan)),
         "non_finite_points": int(sum(not r["finite"] for r in rows)),
         "tail_defects": int(sum(r["tail_defects"] for r in rows)) if fixed_density else None,
         "tail_defect_points": int(sum(r["tail_defects"] > 0 for r in rows)),
@@ -335,6 +366,12 @@ def measure_point_figures(session, base, point: StudyPoint, settings: Settings, 
     result["flicker"] = {"ratio": float(np.mean(ratios)) if all(math.isfinite(r) for r in ratios) else math.nan,
                          "configs": flick}
 
+    key = f"material.{v['material.method']}.level_bias"
+    if key in {p.key for p in session.registry}:
+        result["level_invariance"] = level_invariance(session, scene, size, settings.target_se, key)
+        for _ in LEVEL_BIASES:
+            tick("level bias")
+
     b = stability.measure_burstiness(session, scene, size, steps=settings.sweep_steps)
     result["burstiness"] = {**b.as_dict(), "elevation_start": v["light.elevation"] - settings.sweep_steps * 0.25,
                             "step_deg": stability.SWEEP_STEP_DEG}
@@ -363,7 +400,7 @@ def measure_point_figures(session, base, point: StudyPoint, settings: Settings, 
 def _units(points, settings: Settings, base_values) -> int:
     n_acc = len(accuracy_sweep(base_values, settings.size, settings.quick))
     n_tr = int(round(settings.transition_octaves * settings.transition_per_octave)) + 1
-    per = n_acc + n_tr + len(FLICKER_CONFIGS) + 1
+    per = n_acc + n_tr + len(FLICKER_CONFIGS) + 1 + len(LEVEL_BIASES)
     n4 = 2 * len(count_sweep(base_values, settings.size, settings.quick)) + len(offset_sweep(settings.quick))
     total = sum(per + (n4 if p.key in CHART4_KEYS else 0) for p in points)
     return total + len(COST_TILTS) * settings.cost_rounds * max(0, len(points) - 1)

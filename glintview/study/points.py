@@ -23,7 +23,9 @@ FLICKER_CONFIGS = (
     ("mid-transition", {"probe.extent": 2.0 ** -0.5}),  # t = 1/2: two levels blended equally
     ("tilt 60", {"probe.tilt": 60.0, "light.elevation": 40.0, "light.azimuth": -90.0}),
 )
-CHART4_KEYS = ("zk16", "zk16-weight", "zk16-noswizzle", "zk16-split-noswizzle", "zk16-points-split", "naive", "smooth")
+CHART4_KEYS = ("fpp", "zk16", "zk16-weight", "zk16-noswizzle", "zk16-split-noswizzle", "zk16-points-split", "naive",
+               "smooth")
+LEVEL_BIASES = (-2.0, -1.0, 0.0, 1.0, 2.0)  # level invariance (docs/accuracy.md section 4), methods with a level_bias
 
 
 # --------------------------------------------------------------------- points

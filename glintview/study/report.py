@@ -17,7 +17,8 @@ from glintview.study.points import COST_EXTENT, PARALLEL_MIN
 
 # --------------------------------------------------------------------- report
 TABLE_HEAD = ["point", "cost 0°", "cost 75°", "accuracy error", "max abs bias", "contrast range (sweep)",
-              "transition dip / peak", "flicker", "burstiness (events/step)", "tail defects"]
+              "transition dip / peak", "flicker", "burstiness (events/step)", "tail defects",
+              "neighbour correlation (max)", "level bias -2..+2: contrast"]
 
 
 def _commentary(data: dict) -> list[str]:
@@ -232,7 +233,11 @@ def report_markdown(data: dict) -> str:
         "contrast ratio over two octaves of level of detail at a fixed N P_g; flicker = mean flicker ratio of three "
         "configurations (exact model 1, per-pixel reseeding about 1/delta); burstiness = most events at one light "
         "step over the mean, with the mean share of pixels that have an event per step; tail defects = pixels "
-        "the exact law rules out.",
+        "the exact law rules out; neighbour correlation = the largest |correlation| of X between pixels one step "
+        "apart (u, v, diagonal) over the sweep, and its size in standard errors under independence (exact model "
+        "0); level bias = the contrast's range over level biases -2 to +2 at one footprint mid-way between levels "
+        "and its largest change from bias 0 in standard errors (methods with a level bias; a method that models "
+        "one fixed set of microdetails does not move).",
         "",
         "## Charts",
         "",

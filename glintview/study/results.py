@@ -63,6 +63,14 @@ def point_by_key(data: dict, key: str) -> dict | None:
     return next((p for p in data["points"] if p["key"] == key), None)
 
 
+def _level_cell(li: dict | None) -> str:
+    """Level invariance: the contrast's range over level biases -2..+2 and its largest change in SE."""
+    if not li:
+        return "n/a"
+    lo, hi = li["contrast_range"]
+    return f"{_f(lo, '{:.2f}')}–{_f(hi, '{:.2f}')} ({_f(li['contrast_change_over_se'], '{:.1f}')} se)"
+
+
 def table_rows(data: dict) -> list[list[str]]:
     rows = []
     for p in data["points"]:
@@ -81,5 +89,7 @@ def table_rows(data: dict) -> list[list[str]]:
             _f(p["flicker"]["ratio"], "{:.2f}"),
             f"{_f(b['burstiness'], '{:.2f}')} ({_f(b['mean_event_fraction'] * 100, '{:.1f}')}%)",
             str(s["tail_defects"]) if s["tail_defects"] is not None else "n/a",
+            f"{_f(s.get('max_abs_correlation'), '{:.3f}')} ({_f(s.get('max_correlation_over_se'), '{:.1f}')} se)",
+            _level_cell(p.get("level_invariance")),
         ])
     return rows
