@@ -198,7 +198,7 @@ GlintResult glint_ndf(GlintInput g) {
     }
     // the split coordinate of the pixel centre (no stretch): exact cell indices far out
     Footprint f = footprint(g.uv, g.uvTile, g.duvdx, g.duvdy, vec2(1.0), 1.0);
-    GlintResult r;
+    GlintResult r = glint_result(0.0);   // every field set, whatever debug values the struct gains
     r.cells = 0.0;
     float p22;
     float lod = 0.0;

@@ -278,7 +278,7 @@ GlintResult glint_ndf(GlintInput g) {
                        G.weight[k]);
     }
     float D = sum * d_max / rough;
-    GlintResult r;
+    GlintResult r = glint_result(0.0);   // every field set, whatever debug values the struct gains
     r.D = (D >= 0.0 && D <= 3.0e38) ? D : 0.0;   // the code's SanitizePositiveFinite
     r.level = G.lod;
     r.cells = 12.0;   // three vertices on each of four grids, one noise fetch each
