@@ -141,6 +141,7 @@ class Row:
     coverage: float  # fraction of the image the mesh covers
     warmup_s: float = 0.0  # seconds the warm-up frames took
     untimed: int = 0  # passes of the measured frames that found the query ring full (made up by extra frames)
+    points_mean: float = 0.0  # microdetails placed per covered pixel (points view): the other unit of work
 
     @property
     def paper(self) -> PaperRow | None:
@@ -372,6 +373,8 @@ def measure(session, job: Job, size: tuple[int, int], frames: int, warmup: int, 
         r.timer = NullTimer()
         r.render(job.scene.with_values({"render.view": "cells"}), job.camera, size)
         cells_mean, cells_max, coverage = cells_figures(r)
+        r.render(job.scene.with_values({"render.view": "points"}), job.camera, size)
+        points_mean = cells_figures(r)[0]
         r.timer = timer
         # Warm-up: at least `warmup` frames and `warmup_s` seconds (a GPU's clocks ramp up).
         t0, done = time.perf_counter(), 0
@@ -416,6 +419,7 @@ def measure(session, job: Job, size: tuple[int, int], frames: int, warmup: int, 
         scene=job.scene.name, camera=job.camera, method=job.method, polys=job.scene.mesh().triangle_count,
         timer=timer.kind, size=tuple(size), frames=frames, warmup=done, passes=passes,
         cells_mean=cells_mean, cells_max=cells_max, coverage=coverage, warmup_s=warm_s, untimed=untimed,
+        points_mean=points_mean,
     )
 
 
@@ -575,8 +579,8 @@ def to_markdown(report: Report) -> str:
         if len(glint_methods(report)) > 1:
             out += [f"## {method}", ""]
         out.append(f"| Scene | Polys | Isotropic ms | Grazing ms | grazing/isotropic | {ratio_head} | cells mean | "
-                   f"cells max | paper isotropic ms | paper grazing ms |")
-        out.append("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+                   f"cells max | points mean | paper isotropic ms | paper grazing ms |")
+        out.append("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
         for scene in report.scenes():
             iso = report.find(scene, "isotropic", method)
             gra = report.find(scene, "grazing", method)
@@ -591,6 +595,7 @@ def to_markdown(report: Report) -> str:
                 f"| {scene}", f"{any_row.polys:,}", _ms(iso_ms), _ms(gra_ms), _x(_ratio(gra_ms, iso_ms)), vs,
                 _pair(_cells(iso, "cells_mean"), _cells(gra, "cells_mean"), _f1),
                 _pair(_cells(iso, "cells_max"), _cells(gra, "cells_max"), lambda v: "–" if v is None else f"{v:.0f}"),
+                _pair(_cells(iso, "points_mean"), _cells(gra, "points_mean"), _f1),
                 _paper_ms(paper.isotropic_ms if paper else None), _paper_ms(paper.grazing_ms if paper else None),
             ]) + " |")
         out.append("")
@@ -601,7 +606,8 @@ def to_markdown(report: Report) -> str:
         f"grazing/isotropic: the ratio of those medians. {shown}/{REFERENCE_METHOD}: the same pass over that of "
         f"the smooth BRDF the glints converge to, isotropic / grazing camera. cells: texture grid cells evaluated "
         f"per pixel the scene covers (the `cells` view, rendered once per row outside the timed frames), "
-        f"isotropic / grazing. Paper: the talk's figures ({PAPER_SOURCE}), on a GPU; compare ratios, not "
+        f"isotropic / grazing; points: microdetails placed and tested per pixel (the `points` view), the other "
+        f"unit of a method's work. Paper: the talk's figures ({PAPER_SOURCE}), on a GPU; compare ratios, not "
         f"milliseconds, with a software rasterizer.",
         "",
         "## Every pass",
@@ -639,7 +645,7 @@ def row_dict(report: Report, r: Row) -> dict:
         "passes": {p: s.as_dict() for p, s in r.passes.items()},
         "table_ms": r.median(), "total_median_ms": r.total_median_ms,
         "vs_reference": report.vs_reference(r), "vs_isotropic": report.vs_isotropic(r),
-        "cells_mean": r.cells_mean, "cells_max": r.cells_max, "coverage": r.coverage,
+        "cells_mean": r.cells_mean, "cells_max": r.cells_max, "coverage": r.coverage, "points_mean": r.points_mean,
     }
 
 
@@ -661,7 +667,8 @@ def from_json(text: str) -> Report:
                 size=(d["width"], d["height"]), frames=d["frames"], warmup=d["warmup"],
                 passes={p: PassStats(list(s["samples_ms"])) for p, s in d["passes"].items()},
                 cells_mean=d["cells_mean"], cells_max=d["cells_max"], coverage=d["coverage"],
-                warmup_s=d.get("warmup_s", 0.0), untimed=d.get("untimed", 0)) for d in doc["rows"]]
+                warmup_s=d.get("warmup_s", 0.0), untimed=d.get("untimed", 0), points_mean=d.get("points_mean", 0.0))
+            for d in doc["rows"]]
     return Report(meta=doc["meta"], rows=rows, planned=doc["planned_rows"], complete=doc["complete"])
 
 
@@ -671,7 +678,7 @@ def to_csv(report: Report) -> str:
             "warmup", "warmup_s", "untimed"]
     for p in passes:
         head += [f"{p}_min_ms", f"{p}_median_ms", f"{p}_max_ms", f"{p}_samples"]
-    head += ["total_median_ms", "vs_reference", "vs_isotropic", "cells_mean", "cells_max", "coverage",
+    head += ["total_median_ms", "vs_reference", "vs_isotropic", "cells_mean", "cells_max", "coverage", "points_mean",
              "renderer", "gl_version", "date", "git_commit", "complete"]
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
@@ -684,7 +691,7 @@ def to_csv(report: Report) -> str:
             s = r.passes.get(p)
             line += [s.min, s.median, s.max, len(s.samples_ms)] if s else ["", "", "", 0]
         line += [d["total_median_ms"], d["vs_reference"], d["vs_isotropic"], d["cells_mean"], d["cells_max"],
-                 d["coverage"], m["renderer"], m["gl_version"], m["date"], m["git_commit"], report.complete]
+                 d["coverage"], d["points_mean"], m["renderer"], m["gl_version"], m["date"], m["git_commit"], report.complete]
         w.writerow(["" if v is None else v for v in line])
     return buf.getvalue()
 

@@ -30,6 +30,7 @@ VIEWS = (
     View("cells", "texture cells evaluated for the pixel", 0.0, 64.0),
     View("expected", "expected reflecting microdetails N P_g in the footprint", -7.0, 14.0, True),
     View("anisotropy", "footprint anisotropy after the clamp", 0.0, 4.0, True),
+    View("points", "microdetails placed and tested against the footprint for the pixel", 0.0, 64.0),
 )
 
 NAMES = tuple(v.name for v in VIEWS)

@@ -21,7 +21,7 @@ uniform vec3 uLightDirection; // toward the light (directional), world
 uniform vec3 uLightPosition;  // point light, world
 uniform float uLightIntensity;
 uniform vec3 uLightColor;
-uniform int uView;            // glintview/views.py: 0 beauty, 1 ndf-ratio, 2 level, 3 cells, 4 expected, 5 anisotropy
+uniform int uView;            // glintview/views.py: 0 beauty, 1 ndf-ratio, 2 level, 3 cells, 4 expected, 5 anisotropy, 6 points
 
 out vec4 fragColor;
 
@@ -88,6 +88,8 @@ void main() {
         value = r.level;
     } else if (uView == 3) {
         value = r.cells;
+    } else if (uView == 6) {
+        value = r.points;
     } else if (uView == 4) {
         value = r.expected;
     } else {

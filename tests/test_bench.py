@@ -20,7 +20,7 @@ SIZE = (64, 36)
 FRAMES, WARMUP = 2, 1
 TINY = ["--size", "64x36", "--frames", str(FRAMES), "--warmup", str(WARMUP)]
 MD_HEAD = ("| Scene | Polys | Isotropic ms | Grazing ms | grazing/isotropic | zk16/smooth | cells mean | cells max | "
-           "paper isotropic ms | paper grazing ms |")
+           "points mean | paper isotropic ms | paper grazing ms |")
 
 
 class _Lent:

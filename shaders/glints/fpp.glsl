@@ -125,12 +125,13 @@ vec2 fpp_place(uint x, uint seed) {
 struct FppSum {
     float k;      // reflecting microdetails counted in the footprint
     float cells;  // cells visited with some overlap
+    float points; // microdetails placed and tested
 };
 
 // One level: cells of side 2^L grid units; this level counts the share
 // `share` of every cell's microdetails.
 FppSum fpp_level(Footprint f, int L, float lambda, Biscale b, vec2 q, vec2 hv_cell, float share) {
-    FppSum s = FppSum(0.0, 0.0);
+    FppSum s = FppSum(0.0, 0.0, 0.0);
     float cs = exp2(float(L));
     uvec2 origin;
     vec2 c;
@@ -224,6 +225,7 @@ FppSum fpp_level(Footprint f, int L, float lambda, Biscale b, vec2 q, vec2 hv_ce
             }
 #endif
             s.k += inside * (m / placed);
+            s.points += placed;
         }
     }
     return s;
@@ -266,13 +268,14 @@ GlintResult glint_ndf(GlintInput g) {
     vec2 hv_cell = 0.5 * b.alpha_l * p_hv_scale;
     // the two levels and their shares, through one call site (one copy of
     // the level's code: see the cost note above)
-    FppSum sum = FppSum(0.0, 0.0);
+    FppSum sum = FppSum(0.0, 0.0, 0.0);
     for (int i = 0; i < 2; ++i) {
         float share = i == 0 ? 1.0 - t : t;
         if (share < 0.0001) continue;
         FppSum l = fpp_level(f, int(L0) + i, lambda, b, q, hv_cell, share > 0.9999 ? 1.0 : share);
         sum.k += l.k;
         sum.cells += l.cells;
+        sum.points += l.points;
     }
     // the population counted is the footprint's, N = N_mu A (A in uv units:
     // the grid area times sigma^2); the shares add to 1
@@ -281,6 +284,7 @@ GlintResult glint_ndf(GlintInput g) {
     r.D = n > 0.0 ? sum.k / n * b.peak : b.p * b.peak;   // (K / N) D_l(0)
     r.level = lod;
     r.cells = sum.cells;
+    r.points = sum.points;
     r.expected = n * b.p;
     r.anisotropy = f.major / f.minor;
     return r;

@@ -26,6 +26,7 @@ GlintResult glint_ndf(GlintInput g) {
     r.D = n > 0.0 ? k / n * b.peak : b.p * b.peak;
     r.level = f.lod;
     r.cells = 1.0;
+    r.points = 0.0;
     r.expected = n * b.p;
     r.anisotropy = f.major / f.minor;
     return r;

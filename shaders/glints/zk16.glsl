@@ -77,12 +77,13 @@ struct LevelSum {
     float k;      // counted reflecting microdetails (weighted in weight mode)
     float n;      // microdetails they were counted from
     float cells;  // cells visited with non-zero coverage
+    float points; // microdetails placed and tested (coverage=points)
 };
 
 // share: the fraction of the footprint's microdetails this level counts
 // (1 except in the split blend).
 LevelSum zk16_level(Footprint f, int L, Biscale b, vec2 q, vec2 hv_cell, float share) {
-    LevelSum s = LevelSum(0.0, 0.0, 0.0);
+    LevelSum s = LevelSum(0.0, 0.0, 0.0, 0.0);
     float cs = exp2(float(L));
     uvec2 origin;
     vec2 c;
@@ -164,6 +165,7 @@ LevelSum zk16_level(Footprint f, int L, Biscale b, vec2 q, vec2 hv_cell, float s
                             vec2 at = vec2(u01(pr.x), u01(pr.y));  // cell-local, unswapped axes
                             vec2 dp = vec2(float(ix), float(iy)) + (swap ? at.yx : at) - cc;
                             k += (abs(dot(dp, e1)) <= a && abs(dot(dp, e2)) <= h) ? 1.0 : 0.0;
+                            s.points += 1.0;
                         }
                     } else {
                         // many: thin the whole-cell count by the coverage with
@@ -234,8 +236,8 @@ GlintResult glint_ndf(GlintInput g) {
     // variance at every t, and with fixed random numbers each count moves
     // monotonically with t (no popping as the level changes).
     bool split = p_level_blend == 1;
-    LevelSum s0 = LevelSum(0.0, 0.0, 0.0);
-    LevelSum s1 = LevelSum(0.0, 0.0, 0.0);
+    LevelSum s0 = LevelSum(0.0, 0.0, 0.0, 0.0);
+    LevelSum s1 = LevelSum(0.0, 0.0, 0.0, 0.0);
     if (t < 0.9999) s0 = zk16_level(f, int(L0), b, q, hv_cell, split ? 1.0 - t : 1.0);
     if (t > 0.0001) s1 = zk16_level(f, int(L0) + 1, b, q, hv_cell, split ? t : 1.0);
     float frac;
@@ -252,6 +254,7 @@ GlintResult glint_ndf(GlintInput g) {
     r.D = frac * b.peak;   // (K / N) D_l(0)
     r.level = lod;
     r.cells = cells;
+    r.points = s0.points + s1.points;
     r.expected = uDensity * f.area * b.p;
     r.anisotropy = f.major / f.minor;
     return r;

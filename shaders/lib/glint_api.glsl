@@ -23,8 +23,9 @@ struct GlintResult {
     float cells;      // texture cells evaluated for this pixel
     float expected;   // expected reflecting count N P_g in the footprint
     float anisotropy; // footprint anisotropy after the max-anisotropy clamp
+    float points;     // microdetails placed (and tested against the footprint) for this pixel
 };
 
 GlintResult glint_result(float D) {
-    return GlintResult(D, 0.0, 0.0, 0.0, 1.0);
+    return GlintResult(D, 0.0, 0.0, 0.0, 1.0, 0.0);
 }
