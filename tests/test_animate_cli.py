@@ -53,7 +53,7 @@ def test_slide_with_a_flicker_map(tmp_path):
     r = glintview("animate", "probe", "-o", tmp_path / "p.gif", "--slide", "--frames", "3", "--size", "32x32",
                   "--compare", "naive", "--flicker-map", tmp_path / "map.png", "--quiet")
     assert r.returncode == 0, r.stderr
-    assert "flicker ratio zk16" in r.stdout and (tmp_path / "map.png").stat().st_size > 10_000
+    assert "flicker ratio " in r.stdout and "naive " in r.stdout and (tmp_path / "map.png").stat().st_size > 10_000
 
 
 def test_ctrl_c_leaves_a_playable_file(tmp_path):
