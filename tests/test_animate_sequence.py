@@ -48,7 +48,7 @@ def test_n_frames_of_the_requested_size_in_order(session, tmp_path, name, size):
 
 
 def test_compare_side_by_side_and_split(session, tmp_path):
-    r = _render(session, tmp_path / "c.gif", (32, 32), frames=2, compare=["naive", "material.zk16.swizzle=false"])
+    r = _render(session, tmp_path / "c.gif", (32, 32), frames=2, compare=["naive", "material.method=zk16,material.zk16.swizzle=false"])
     assert r.size == (3 * 32 + 2 * panels.GAP, 32)
     r = _render(session, tmp_path / "s.gif", (32, 32), frames=2, compare=["naive"], layout="split")
     assert r.size == (32, 32)
