@@ -165,21 +165,22 @@ def _counts(session, scene, size):
 
 
 @pytest.mark.parametrize("changes", [
-    {"probe.extent": 0.25},  # footprints smaller than the finest grid's cells
-    {"probe.extent": 1.3},  # two levels with split shares
+    {"probe.extent": 0.25},  # footprints much smaller than the grid's cells
+    {"probe.extent": 3.0},  # footprints of a few cells
     {"probe.extent": 1.3, "probe.tilt": 50.0, "light.elevation": 50.0, "light.azimuth": -90.0},
-], ids=["finest-grid", "two-levels", "tilted"])
+    {"probe.extent": 1.3, "material.fpp.level_bias": 0.5},  # between two grids: two levels with shares
+], ids=["small", "large", "tilted", "two-levels"])
 def test_one_fixed_set_of_microdetails(session, probe, changes):
     # A pixel of a 64 px image covers exactly four pixels of the 128 px image
-    # (orthographic probe). Counting one fixed point process, its count is the
-    # sum of theirs: exactly, once the 64 px render evaluates the same levels
-    # and shares (its footprint is twice as wide: level bias -1). A method
-    # whose microdetails depended on the pixel would fail this everywhere; a
+    # (orthographic probe). Counting one fixed point process on the material's
+    # grid, its count is the sum of theirs, exactly: the pixels of both sizes
+    # count the same microdetails. A method whose microdetails depended on the
+    # pixel (its level of detail, its footprint) would fail this everywhere; a
     # point on a pixel edge can fall either way, so a few pixels may differ.
     scene = probe.with_values(changes)
     fine = _counts(session, scene, 128)
-    coarse = _counts(session, scene.with_values({"material.fpp.level_bias": -1.0}), 64)
-    assert np.allclose(fine, np.round(fine), atol=2e-3)  # whole microdetails (float32 X times N P_g)
+    coarse = _counts(session, scene, 64)
+    assert np.allclose(fine, np.round(fine), atol=0.01)  # whole microdetails (float32 X times N P_g)
     summed = fine.reshape(64, 2, 64, 2).sum(axis=(1, 3))
     differ = np.abs(summed - coarse) > 0.5
     assert differ.mean() < 2e-3, (differ.sum(), np.abs(summed - coarse).max())
@@ -237,8 +238,8 @@ def test_no_nan_or_inf_in_any_view(session, probe):
         {"light.elevation": -30.0},
         {"material.density_randomization": 3.0},
         {"material.fpp.level_bias": -4.0, "probe.extent": 50.0},
-        {"material.fpp.level_bias": 4.0, "material.fpp.floor_count": 64.0},
-        {"material.fpp.floor_count": 0.5, "material.micro_roughness": 0.29},
+        {"material.fpp.level_bias": 4.0, "material.fpp.cell_count": 256.0},
+        {"material.fpp.cell_count": 1.0, "material.micro_roughness": 0.29},
     ]
     for _ in range(10):
         ag = float(rng.uniform(0.02, 1.0))

@@ -1,6 +1,6 @@
 // @method Fixed point process: every microdetail has a fixed place and rank; a pixel counts the reflecting ones in its footprint
-// @param floor_count float 4.0 range=0.5:64 scale=log "reflecting microdetails a cell of the finest grid holds at the normal half vector: the finest grid, fixed for the material"
-// @param level_bias float 0.0 range=-4:4 "shift of the evaluation level: changes the cost, never the statistics"
+// @param cell_count float 64.0 range=1:256 scale=log "reflecting microdetails a cell of the material's grid holds at the normal half vector: sets the one grid every pixel counts on"
+// @param level_bias float 0.0 range=-4:4 "shift of the material's grid by levels (between two: both, with shares): changes the cost, never the statistics"
 // @param hv_scale float 1.0 range=0.125:8 scale=log "half-vector cell width in units of alpha_l"
 // @param aniso_glints bool true "stretch the texture grid by the meso-roughness anisotropy (glints follow brushing)"
 // @param layout choice auto choices=auto|stratified|uniform define "places of a crossed cell's reflecting microdetails: stratified (exact for any P_g), uniform (cheaper; a crossed cell's variance too high by up to 1 / (1 - P_g)), auto: stratified where alpha_l / alpha_g > 1/4"
@@ -17,14 +17,14 @@
 //     roughness is a stretched isotropic surface) and scaled by
 //     sigma in [1, 2) so that a cell of level L holds exactly
 //     n_L = 4^(L + Lambda) microdetails (glint_ndf).
-//  2. The finest grid, level C, is fixed by the material alone: its cells
-//     hold about floor_count reflecting microdetails at the normal half
-//     vector. A footprint smaller than that is evaluated there, on the same
-//     cells for every pixel and every distance: magnified, sparse glints
-//     are one set of microdetails that the camera moves over.
-//  3. Larger footprints are evaluated on the level of their short side,
-//     L0 = floor(lod) and L0 + 1, which count disjoint shares 1 - t and t of
-//     the microdetails (t = fract(lod)). A cell's share population is the
+//  2. One grid, level C, fixed by the material alone: its cells hold about
+//     cell_count reflecting microdetails at the normal half vector. Every
+//     pixel counts on it whatever its footprint, so every pixel at every
+//     distance sees the same microdetails: the camera moves over one set.
+//  3. Between two levels (a non-integer level_bias, or a far footprint,
+//     one wider than FPP_FAR_CELLS cells, whose level rises with its area to
+//     bound its work), L0 = floor(lod) and L0 + 1 count disjoint shares 1 - t
+//     and t of the microdetails (t = fract(lod)). A cell's share population is the
 //     first n' = floor(share n_L + r) of its microdetails in rank order, its
 //     reflecting count m = Binomial(n', P_g) at the cell's fixed quantile:
 //     non-decreasing in the share and in P_g, so a zoom fades microdetails in
@@ -46,22 +46,28 @@
 //     P = 0.57, 1.03x at the probe's default 0.02.
 //  6. Density randomisation: a log-normal factor (mean 1) on a cell's n.
 //
-// Error admitted: a crossed cell with more than FPP_MAX_POINTS reflecting
-// microdetails places a random FPP_MAX_POINTS of them and scales the count
-// inside by m / FPP_MAX_POINTS (unbiased; the pixels sharing the cell count
-// disjoint parts of the same placed ones). Its variance is too high by about
-// m / FPP_MAX_POINTS. Levels hold at most ~FPP_MAX_POINTS reflecting
-// microdetails per cell at the peak (the level cap in glint_ndf), so this
-// happens only in far, dense footprints (more than FPP_MAX_CELLS_PER_LEVEL
-// cells) and in cells made dense by density randomisation; tests/test_fpp.py
-// measures it.
+// Error admitted: in a far footprint (step 3), a crossed cell with more than
+// FPP_FAR_POINTS reflecting microdetails places a random FPP_FAR_POINTS of
+// them and scales the count inside by m / FPP_FAR_POINTS (unbiased; the
+// pixels sharing the cell count disjoint parts of the same placed ones),
+// which raises that cell's variance by about m / FPP_FAR_POINTS: a contrast
+// ratio above 1 where the relative noise is already below ~3% (N P_g in the
+// thousands), measured in tests/test_fpp.py. Elsewhere a crossed cell places
+// up to FPP_MAX_POINTS, more than any cell holds short of a level bias of +2
+// with density randomisation.
+// Cell counts switch from the exact walk to the skew-corrected normal of
+// lib/binomial.glsl (exact mean and variance) at a variance of 8, not 24:
+// walks of at most ~20 steps. Measured (glintview profile): the draws were
+// 35 to 40% of the frame, and this saved 5 to 10% of it; the sweep's bias
+// and zero fraction did not move beyond their standard errors.
+#define BINOMIAL_NORMAL_VARIANCE 8.0
 #include "lib/glint_api.glsl"
 #include "lib/biscale.glsl"
 #include "lib/hash.glsl"
 #include "lib/binomial.glsl"
 #include "lib/footprint.glsl"
 
-uniform float p_floor_count;
+uniform float p_cell_count;
 uniform float p_level_bias;
 uniform float p_hv_scale;
 uniform bool p_aniso_glints;
@@ -75,7 +81,9 @@ uniform bool p_aniso_glints;
 // lane mask whether or not a pixel takes it, so the shader keeps one copy of
 // each costly part (one level loop, one binomial draw per cell).
 #define FPP_MAX_CELLS_PER_LEVEL 160
-#define FPP_MAX_POINTS 64
+#define FPP_MAX_POINTS 2048  // places a crossed cell may place: the grid's cells hold ~cell_count (up to 1.4x), a level bias of +2 16x that
+#define FPP_FAR_CELLS 32.0   // a footprint wider than this many cells of the grid is far (glint_ndf) ...
+#define FPP_FAR_POINTS 64    // ... and its crossed cells place at most this many
 const uint FPP_SEED = 0x0F99u;
 
 // A bijection of [0, 2^bits) (bits in 0..30): odd multiplies and xorshifts,
@@ -130,7 +138,7 @@ struct FppSum {
 
 // One level: cells of side 2^L grid units; this level counts the share
 // `share` of every cell's microdetails.
-FppSum fpp_level(Footprint f, int L, float lambda, Biscale b, vec2 q, vec2 hv_cell, float share) {
+FppSum fpp_level(Footprint f, int L, float lambda, Biscale b, vec2 q, vec2 hv_cell, float share, float most) {
     FppSum s = FppSum(0.0, 0.0, 0.0);
     float cs = exp2(float(L));
     uvec2 origin;
@@ -180,7 +188,16 @@ FppSum fpp_level(Footprint f, int L, float lambda, Biscale b, vec2 q, vec2 hv_ce
                 n *= exp(sg * normal_quantile(u01(rnd.x)) - 0.5 * sg * sg);
             }
             ivec2 hc = ivec2(floor(q / hv_cell + vec2(u01(rnd.z), u01(rnd.w))));
-            uvec4 hr = pcg4d(uvec4(rnd.x, rnd.y, uint(hc.x), uint(hc.y)));
+            // the (cell, half-vector cell) words: one PCG hash of the cell's
+            // word and the half-vector cell, then multiply-xorshift steps for
+            // the others (a second pcg4d here cost ~8% of the frame)
+            uvec4 hr;
+            hr.x = (rnd.x ^ (uint(hc.x) * 0x27d4eb2du) ^ (uint(hc.y) * 0x165667b1u)) * 747796405u + 2891336453u;
+            hr.x = ((hr.x >> ((hr.x >> 28u) + 4u)) ^ hr.x) * 277803737u;
+            hr.x ^= hr.x >> 22u;
+            hr.y = hr.x * 0x9E3779B1u + rnd.y;
+            hr.z = (hr.y ^ (hr.y >> 15u)) * 0x85EBCA77u;
+            hr.w = (hr.z ^ (hr.z >> 13u)) * 0xC2B2AE3Du;
             // this level's share of the cell's n microdetails, and the
             // reflecting ones among them: Binomial(share n, P_g) at the
             // cell's fixed quantile, so the count never decreases as the
@@ -195,7 +212,7 @@ FppSum fpp_level(Footprint f, int L, float lambda, Biscale b, vec2 q, vec2 hv_ce
             // place the share's m reflecting microdetails (at most
             // FPP_MAX_POINTS: the header's admitted error) and count those inside
             vec2 corner = vec2(float(ix), float(iy)) - cc;   // the cell's lower corner, swapped axes
-            float placed = min(m, float(FPP_MAX_POINTS));
+            float placed = min(m, most);
             float inside = 0.0;
 #if P_LAYOUT == 2
             // uniform: independent places, a hash stream in rank order
@@ -242,17 +259,21 @@ GlintResult glint_ndf(GlintInput g) {
     float sigma = exp2(lambda - 0.5 * log2(max(uDensity, 1e-30)));
     vec2 stretch = p_aniso_glints ? b.alpha_mu / sqrt(b.alpha_mu.x * b.alpha_mu.y) : vec2(1.0);
     Footprint f = footprint(g.uv, g.uvTile, g.duvdx, g.duvdy, stretch * sigma, uMaxAnisotropy);
-    // the finest grid, from the material alone: its cells hold about
-    // floor_count reflecting microdetails where P_g peaks (the normal)
+    // The material's grid: cells of level C hold about cell_count reflecting
+    // microdetails where P_g peaks (the normal half vector). Every pixel,
+    // near or far, counts on it, so every pixel sees the same microdetails.
+    // level_bias moves the grid (between two levels, both count, with shares
+    // 1 - t and t): the cost changes, the statistics do not.
     float p_peak = (b.alpha_l.x * b.alpha_l.y) / (b.alpha_g.x * b.alpha_g.y);
-    float C = floor(0.5 * log2(p_floor_count / p_peak) + 0.5) - lambda;
-    C = clamp(C, -30.0, 28.0);
-    // no coarser than the level whose cells hold FPP_MAX_POINTS reflecting
-    // microdetails at the peak (so that a crossed cell seldom holds more
-    // than the points it can place), unless the footprint would span more
-    // than FPP_MAX_CELLS_PER_LEVEL cells there (below)
-    float Lmax = max(floor(0.5 * log2(float(FPP_MAX_POINTS) / p_peak)) - lambda, C);
-    float lod = clamp(clamp(f.lod + p_level_bias, C, Lmax), -30.0, 28.0);
+    float C = floor(0.5 * log2(p_cell_count / p_peak) + 0.5) - lambda + p_level_bias;
+    // Far: a footprint wider than FPP_FAR_CELLS of those cells (N P_g in the
+    // thousands) counts on coarser cells, the level rising continuously with
+    // its area (two levels with shares), so that its work stays bounded; its
+    // statistics stay exact, and only there does the set of microdetails
+    // depend on the distance (a zoom fades them from one level to the next).
+    float far = 0.5 * log2(max(f.major * f.minor, 1e-37) / FPP_FAR_CELLS);
+    float lod = clamp(max(C, far), -30.0, 28.0);
+    float most = far > C ? float(FPP_FAR_POINTS) : float(FPP_MAX_POINTS);
     // the cells a level spans: beyond the cap move up by whole levels,
     // keeping the share t, rather than let the cap cut the footprint short
     for (int i = 0; i < 8; ++i) {
@@ -272,7 +293,7 @@ GlintResult glint_ndf(GlintInput g) {
     for (int i = 0; i < 2; ++i) {
         float share = i == 0 ? 1.0 - t : t;
         if (share < 0.0001) continue;
-        FppSum l = fpp_level(f, int(L0) + i, lambda, b, q, hv_cell, share > 0.9999 ? 1.0 : share);
+        FppSum l = fpp_level(f, int(L0) + i, lambda, b, q, hv_cell, share > 0.9999 ? 1.0 : share, most);
         sum.k += l.k;
         sum.cells += l.cells;
         sum.points += l.points;
