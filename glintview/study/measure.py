@@ -465,8 +465,14 @@ def run_study(session, out_dir: str | Path, settings: Settings = Settings(), com
     data["timer"] = kind
     for d in data["points"]:
         d["cost"] = costs[d["key"]]
-    data["runtime_s"] = time.perf_counter() - t0
     out.mkdir(parents=True, exist_ok=True)
+    if not only:
+        # the stability figures as pictures: side-by-side videos and per-pixel flicker maps
+        from glintview.animate.exhibits import METHODS, motion_exhibits
+
+        if all(m in session.catalog.methods for m in METHODS):
+            data["exhibits"] = [p.name for p in motion_exhibits(session, out, quick=settings.quick)]
+    data["runtime_s"] = time.perf_counter() - t0
     # the charts and the report are made from the saved data, so that they can be re-made from it alike
     (out / "study.json").write_text(json.dumps(_jsonable(data), indent=1, allow_nan=False) + "\n")
     saved = load_data(out / "study.json")

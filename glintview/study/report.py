@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
+from glintview.animate.exhibits import exhibits_markdown
 from glintview.output import atomic_write_bytes
 from glintview.study.results import _f, load_data, point_by_key, table_rows
 from glintview.study.charts import _finite, write_charts
@@ -249,6 +250,7 @@ def report_markdown(data: dict) -> str:
         "",
         "![count and offset](chart4_count_offset.png)",
         "",
+        *exhibits_markdown(data.get("exhibits", [])),
         *_section("## Where zk16 falls short of the ideal (contrast 1, flicker 1), and what the split blend improves",
                   _commentary(data)),
         "## What would close the remaining gaps",
