@@ -52,7 +52,7 @@ ABLATIONS: dict[str, tuple[Ablation, ...]] = {
         Ablation("hashing", "pcg4d replaced by one multiply-add", (_NO_HASH,)),
         Ablation("density", "density randomisation off", values={"material.density_randomization": 0.0}),
         Ablation("points", "crossed cells place no point (their count is lost)",
-                 (("glints/fpp.glsl", "            float placed = min(m, float(FPP_MAX_POINTS));",
+                 (("glints/fpp.glsl", "            float placed = min(m, most);",
                    "            float placed = 0.0 * m;"),)),
         Ablation("second level", "one level, share 1",
                  (("glints/fpp.glsl", "    for (int i = 0; i < 2; ++i) {\n        float share",
