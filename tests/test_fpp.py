@@ -78,7 +78,8 @@ def test_every_point_of_the_stats_sweep(session, probe):
     {"probe.extent": 1.7, "probe.uv_offset": 1e7},
     {"material.density": 3e4, "probe.extent": 2.0},  # sparse: most pixels black
     {"material.density": 3e8},  # dense: N P_g = 360
-], ids=["tilt85", "tilt70-offset1e7", "offset1e7", "sparse", "dense"])
+    {"material.density": 8.33e9},  # far: N P_g = 1e4, coarser cells with shares
+], ids=["tilt85", "tilt70-offset1e7", "offset1e7", "sparse", "dense", "far"])
 def test_where_glint_methods_fail(session, probe, changes):
     problems = []
     _check(session, probe, changes, problems)
@@ -188,10 +189,15 @@ def test_one_fixed_set_of_microdetails(session, probe, changes):
 
 
 def test_converges_to_the_smooth_brdf(session, probe):
-    # N P_g > 1e4 per pixel: far away the material is its smooth BRDF
+    # N P_g > 1e4 per pixel: far away the material is its smooth BRDF; at 1e5
+    # the far footprints' crossed cells hold ~800 and place 64 (the header's
+    # admitted error): a contrast of 2.4 (measured) on a relative noise of
+    # 0.3%, i.e. 0.8%; the bound guards it from growing
     pt = measure_point(session, probe, {"material.density": 1e10}, size=SIZE, repeats=1)
     assert pt.model.expected > 1e4
     assert abs(pt.figures.bias) < 0.01
+    pt = measure_point(session, probe, {"material.density": 8.33e10}, size=SIZE, repeats=1)
+    assert abs(pt.figures.bias) < 0.01 and pt.figures.contrast < 3.0, pt.figures
 
 
 def test_density_randomisation_keeps_the_mean(session, probe):

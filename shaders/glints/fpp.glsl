@@ -49,12 +49,15 @@
 // Error admitted: in a far footprint (step 3), a crossed cell with more than
 // FPP_FAR_POINTS reflecting microdetails places a random FPP_FAR_POINTS of
 // them and scales the count inside by m / FPP_FAR_POINTS (unbiased; the
-// pixels sharing the cell count disjoint parts of the same placed ones),
-// which raises that cell's variance by about m / FPP_FAR_POINTS: a contrast
-// ratio above 1 where the relative noise is already below ~3% (N P_g in the
-// thousands), measured in tests/test_fpp.py. Elsewhere a crossed cell places
-// up to FPP_MAX_POINTS, more than any cell holds short of a level bias of +2
-// with density randomisation.
+// pixels sharing the cell count disjoint parts of the same placed ones, so
+// their counts are anticorrelated), which raises that cell's variance by
+// about m / FPP_FAR_POINTS. With 128 cells a far footprint's cells hold
+// N P_g / 128 each: measured on the probe at N P_g = 1e4, contrast 0.985 and
+// neighbour correlation within 0.014 (with 32 cells: 2.3 and -0.2); at 1e5
+// (cells of ~800), contrast 2.4 on a relative noise of 0.3%, which
+// tests/test_fpp.py bounds. Elsewhere a crossed cell places up to
+// FPP_MAX_POINTS, more than any cell holds short of a level bias of +2 with
+// density randomisation.
 // Cell counts switch from the exact walk to the skew-corrected normal of
 // lib/binomial.glsl (exact mean and variance) at a variance of 8, not 24:
 // walks of at most ~20 steps. Measured (glintview profile): the draws were
@@ -82,7 +85,7 @@ uniform bool p_aniso_glints;
 // each costly part (one level loop, one binomial draw per cell).
 #define FPP_MAX_CELLS_PER_LEVEL 160
 #define FPP_MAX_POINTS 2048  // places a crossed cell may place: the grid's cells hold ~cell_count (up to 1.4x), a level bias of +2 16x that
-#define FPP_FAR_CELLS 32.0   // a footprint wider than this many cells of the grid is far (glint_ndf) ...
+#define FPP_FAR_CELLS 128.0  // a footprint wider than this many cells of the grid is far (glint_ndf) ...
 #define FPP_FAR_POINTS 64    // ... and its crossed cells place at most this many
 const uint FPP_SEED = 0x0F99u;
 
