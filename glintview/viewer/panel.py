@@ -204,6 +204,10 @@ class Panel:
     def _compare_banner(self) -> None:
         m = self.v.model
         if not m.compare:
+            # one click to the A/B split against the talk's method (or, on zk16, against fpp)
+            other = COMPARE_WITH if m.get("material.method", "A") != COMPARE_WITH else "fpp"
+            if other in m.registry["material.method"].choices and imgui.button(f"A/B against {other}"):
+                m.compare_with(other)
             return
         imgui.text("editing")
         for i, side in enumerate(SIDES):
@@ -239,11 +243,6 @@ class Panel:
         changed, on = imgui.checkbox("split the view", m.compare)
         if changed:
             m.set_compare(on=on)
-        other = COMPARE_WITH if m.get("material.method", "A") != COMPARE_WITH else "fpp"
-        if other in m.registry["material.method"].choices:
-            imgui.same_line()
-            if imgui.button(f"A/B against {other}"):
-                m.compare_with(other)
         if not m.compare:
             imgui.text_disabled("A on the left, B on the right: each its own\nmethod and values, one camera")
             return
