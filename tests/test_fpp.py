@@ -28,6 +28,7 @@ import numpy as np
 import pytest
 
 from conftest import save_failure_image
+from extremes import assert_finite_everywhere, extreme_configs
 from glintview import ruler, stability
 from glintview.autoswitch import resolve
 from glintview.probe import default_sweep, measure_point, ndf_ratio, repeat_shift
@@ -231,36 +232,9 @@ def test_layout_auto_follows_the_material(probe):
 
 
 def test_no_nan_or_inf_in_any_view(session, probe):
-    rng = np.random.default_rng(2023)
-    extremes = [
-        {"material.micro_roughness": 0.001, "material.roughness": 0.02},
-        {"probe.tilt": 89.0, "light.elevation": 2.0, "light.azimuth": -90.0},
-        {"probe.tilt": 89.9},
-        {"material.density": 1.0},
-        {"material.density": 1e14},
-        {"material.density": 1e15, "probe.extent": 1e4},
+    assert_finite_everywhere(session, probe, extreme_configs(2023, max_offset=1e7, extra=[
         {"probe.uv_offset": 1e7, "probe.extent": 1e-3},
-        {"material.max_anisotropy": 1.0, "probe.tilt": 80.0},
-        {"light.elevation": -30.0},
-        {"material.density_randomization": 3.0},
         {"material.fpp.level_bias": -4.0, "probe.extent": 50.0},
         {"material.fpp.level_bias": 4.0, "material.fpp.cell_count": 256.0},
         {"material.fpp.cell_count": 1.0, "material.micro_roughness": 0.29},
-    ]
-    for _ in range(10):
-        ag = float(rng.uniform(0.02, 1.0))
-        extremes.append({
-            "material.roughness": ag, "material.micro_roughness": ag * float(rng.uniform(0.01, 0.95)),
-            "material.density": float(10 ** rng.uniform(0, 14)), "probe.tilt": float(rng.uniform(0, 89.9)),
-            "probe.extent": float(10 ** rng.uniform(-3, 3)), "light.elevation": float(rng.uniform(-10, 90)),
-            "light.azimuth": float(rng.uniform(-180, 180)), "probe.uv_offset": float(10 ** rng.uniform(0, 7)),
-            "material.density_randomization": float(rng.uniform(0, 2)),
-        })
-    for changes in extremes:
-        scene = probe.with_values(changes)
-        for view in ("beauty", "ndf-ratio", "level", "cells", "expected", "anisotropy"):
-            session.renderer.render(scene.with_values({"render.view": view}), None, (32, 32))
-            img = session.renderer.read_hdr()
-            assert np.all(np.isfinite(img)), f"fpp {view} non-finite with {changes}"
-            if view in ("beauty", "ndf-ratio"):
-                assert img[..., 0].min() >= 0.0, f"fpp {view} negative with {changes}"
+    ]), "fpp")

@@ -16,9 +16,9 @@ import pytest
 
 from glintview import ruler
 from glintview.probe import ndf_ratio
+from extremes import assert_finite_everywhere, extreme_configs
 
 PEERS = ("chermain20", "deliot23")
-VIEWS = ("beauty", "ndf-ratio", "level", "cells", "expected", "anisotropy")
 
 
 @pytest.fixture(scope="module")
@@ -28,36 +28,10 @@ def probe(session):
 
 @pytest.mark.parametrize("method", PEERS)
 def test_no_nan_or_inf_in_any_view(session, probe, method):
-    # the extreme sweep zk16 and naive pass (tests/test_zk16.py), with fewer random points
-    rng = np.random.default_rng(2020)
-    extremes = [
-        {"material.micro_roughness": 0.001, "material.roughness": 0.02},
-        {"probe.tilt": 89.0, "light.elevation": 2.0, "light.azimuth": -90.0},
-        {"probe.tilt": 89.9},
-        {"material.density": 1.0},
-        {"material.density": 1e15, "probe.extent": 1e4},
-        {"probe.uv_offset": 1e5, "probe.extent": 1e-3},
-        {"light.elevation": -30.0},
-        {"material.density_randomization": 3.0},
-        {"material.roughness": 1.0, "material.micro_roughness": 0.99, "light.elevation": 5.0},
-    ]
-    for _ in range(6):
-        ag = float(rng.uniform(0.02, 1.0))
-        extremes.append({
-            "material.roughness": ag, "material.micro_roughness": ag * float(rng.uniform(0.01, 0.95)),
-            "material.density": float(10 ** rng.uniform(0, 14)), "probe.tilt": float(rng.uniform(0, 89.9)),
-            "probe.extent": float(10 ** rng.uniform(-3, 3)), "light.elevation": float(rng.uniform(-10, 90)),
-            "light.azimuth": float(rng.uniform(-180, 180)), "probe.uv_offset": float(10 ** rng.uniform(0, 5)),
-            "material.density_randomization": float(rng.uniform(0, 2)),
-        })
-    for changes in extremes:
-        scene = probe.with_values({**changes, "material.method": method})
-        for view in VIEWS:
-            session.renderer.render(scene.with_values({"render.view": view}), None, (32, 32))
-            img = session.renderer.read_hdr()
-            assert np.all(np.isfinite(img)), f"{method} {view} non-finite with {changes}"
-            if view in ("beauty", "ndf-ratio"):
-                assert img[..., 0].min() >= 0.0, f"{method} {view} negative with {changes}"
+    # the extreme sweep zk16 and naive pass (tests/extremes.py), with fewer random points
+    configs = extreme_configs(2020, random_points=6, extra=[
+        {"material.roughness": 1.0, "material.micro_roughness": 0.99, "light.elevation": 5.0}])
+    assert_finite_everywhere(session, probe.with_values({"material.method": method}), configs, method)
 
 
 def test_chermain_is_the_smooth_beckmann_brdf_where_dense(session, probe):

@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from conftest import save_failure_image
+from extremes import assert_finite_everywhere, extreme_configs
 from glintview import ruler
 from glintview.probe import measure_point, ndf_ratio
 
@@ -73,35 +74,9 @@ def test_converges_to_the_smooth_brdf(session, probe):
 
 
 def test_no_nan_or_inf_in_any_view(session, probe):
-    rng = np.random.default_rng(2016)
-    extremes = [
-        {"material.micro_roughness": 0.001, "material.roughness": 0.02},
-        {"probe.tilt": 89.0, "light.elevation": 2.0, "light.azimuth": -90.0},
-        {"probe.tilt": 89.9},
-        {"material.density": 1.0},
-        {"material.density": 1e14},
-        {"material.density": 1e15, "probe.extent": 1e4},
-        {"probe.uv_offset": 1e5, "probe.extent": 1e-3},
-        {"material.max_anisotropy": 1.0, "probe.tilt": 80.0},
-        {"light.elevation": -30.0},
-        {"material.density_randomization": 3.0},
-    ]
-    for _ in range(10):
-        ag = float(rng.uniform(0.02, 1.0))
-        extremes.append({
-            "material.roughness": ag, "material.micro_roughness": ag * float(rng.uniform(0.01, 0.95)),
-            "material.density": float(10 ** rng.uniform(0, 14)), "probe.tilt": float(rng.uniform(0, 89.9)),
-            "probe.extent": float(10 ** rng.uniform(-3, 3)), "light.elevation": float(rng.uniform(-10, 90)),
-            "light.azimuth": float(rng.uniform(-180, 180)), "probe.uv_offset": float(10 ** rng.uniform(0, 5)),
-            "material.density_randomization": float(rng.uniform(0, 2)),
-        })
-    for changes in extremes:
-        for method in ("zk16", "naive"):
-            scene = probe.with_values({**changes, "material.method": method})
-            for view in ("beauty", "ndf-ratio", "level", "cells", "expected", "anisotropy"):
-                session.renderer.render(scene.with_values({"render.view": view}), None, (32, 32))
-                img = session.renderer.read_hdr()
-                assert np.all(np.isfinite(img)), f"{method} {view} non-finite with {changes}"
+    configs = extreme_configs(2016)
+    for method in ("zk16", "naive"):
+        assert_finite_everywhere(session, probe.with_values({"material.method": method}), configs, method)
 
 
 def _autocorrelation(x, axis, lag):
