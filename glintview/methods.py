@@ -134,16 +134,20 @@ def _literal(text: str):
     return text
 
 
-def _parse_texture(spec: str, where: str) -> TextureDecl:
-    usage = '@texture: expected NAME generator=MODULE:FUNCTION [ARG=VALUE ...] [filter=nearest|linear] ' \
-            '[wrap=clamp|repeat] "DOC"'
+def _tokens(spec: str, where: str, tag: str, least: int, usage: str) -> list[str]:
+    """A declaration's words (shell-like quoting), at least ``least`` of them, or BadInput at ``where``."""
     try:
         tokens = shlex.split(spec)
     except ValueError as e:
-        raise BadInput(f"{where}: @texture: {e}") from e
-    if len(tokens) < 3:
-        raise BadInput(f"{where}: {usage}")
-    tname, *rest, doc = tokens
+        raise BadInput(f"{where}: {tag}: {e}") from e
+    if len(tokens) < least:
+        raise BadInput(f"{where}: {tag}: expected {usage}")
+    return tokens
+
+
+def _parse_texture(spec: str, where: str) -> TextureDecl:
+    usage = 'NAME generator=MODULE:FUNCTION [ARG=VALUE ...] [filter=nearest|linear] [wrap=clamp|repeat] "DOC"'
+    tname, *rest, doc = _tokens(spec, where, "@texture", 3, usage)
     if not tname.isidentifier():
         raise BadInput(f"{where}: @texture {tname!r}: the name must be an identifier (it becomes the uniform t_NAME)")
     generator = None
@@ -151,7 +155,7 @@ def _parse_texture(spec: str, where: str) -> TextureDecl:
     for opt in rest:
         k, sep, v = opt.partition("=")
         if not sep or not k:
-            raise BadInput(f"{where}: @texture {tname}: {opt!r} is not KEY=VALUE; {usage}")
+            raise BadInput(f"{where}: @texture {tname}: {opt!r} is not KEY=VALUE; expected {usage}")
         if k == "generator":
             generator = v
         elif k in _TEXTURE_OPTIONS:
@@ -172,13 +176,8 @@ def _parse_texture(spec: str, where: str) -> TextureDecl:
 
 
 def _parse_param(method: str, spec: str, where: str) -> Param:
-    try:
-        tokens = shlex.split(spec)
-    except ValueError as e:
-        raise BadInput(f"{where}: @param: {e}") from e
-    if len(tokens) < 4:
-        raise BadInput(f'{where}: @param: expected NAME KIND DEFAULT [range=LO:HI] [scale=log] [choices=A|B] "DOC"')
-    pname, kind, default, *rest, doc = tokens
+    pname, kind, default, *rest, doc = _tokens(
+        spec, where, "@param", 4, 'NAME KIND DEFAULT [range=LO:HI] [scale=log] [choices=A|B] "DOC"')
     if kind not in KINDS:
         raise BadInput(f"{where}: @param {pname}: unknown kind {kind!r}; expected one of {', '.join(KINDS)}")
     options = {}
