@@ -44,7 +44,9 @@
 //     exact variance w n' P (1 - P); independent uniform places (layout =
 //     uniform) give w n' P (1 - w P), too high by up to 1 / (1 - P): 2.3x at
 //     P = 0.57, 1.03x at the probe's default 0.02.
-//  6. Density randomisation: a log-normal factor (mean 1) on a cell's n.
+//  6. Density randomisation: log-normal factors (mean 1) at the grid's
+//     corners, the density bilinear between them, so the density field is
+//     continuous (a factor per cell showed the cells as squares).
 //
 // Error admitted: in a far footprint (step 3), a crossed cell with more than
 // FPP_FAR_POINTS reflecting microdetails places a random FPP_FAR_POINTS of
@@ -133,6 +135,37 @@ vec2 fpp_place(uint x, uint seed) {
     return (vec2(c) + 0.5) * (1.0 / 65536.0);
 }
 
+// A log-normal density factor of mean 1 at a grid corner: exp(sigma z) over
+// its mean, z the standardised sum of four uniforms (variance 1, within
+// +-3.5), which needs no erfinv and whose mean is known exactly.
+float fpp_density(uvec3 corner) {
+    uint hsh = pcg4d(uvec4(corner, 0xD3u)).x;
+    vec4 u = (vec4(uvec4(hsh, hsh >> 8u, hsh >> 16u, hsh >> 24u) & 0xFFu) + 0.5) * (1.0 / 256.0);
+    float sg = uDensityRandomization;
+    // z = sqrt(3) (sum(u) - 2): each term sqrt(3) (u - 1/2), whose exp(sigma .)
+    // has mean sinh(c) / c with c = sigma sqrt(3) / 2 (u continuous; the 8-bit
+    // steps change it by under 1e-5 at sigma 3)
+    float c = sg * 0.8660254;
+    float mean1 = c > 1e-4 ? (exp(c) - exp(-c)) / (2.0 * c) : 1.0;
+    float z = 1.7320508 * (u.x + u.y + u.z + u.w - 2.0);
+    float m2 = mean1 * mean1;
+    return exp(sg * z) / (m2 * m2);
+}
+
+// Places in the unit cell warped to the bilinear density of the corner
+// factors f (x then y by their inverse CDFs, each the root of a quadratic):
+// a monotone map, so a stratified layout stays stratified.
+float fpp_linear_icdf(float u, float a, float b) {
+    // the x in [0, 1] with integral_0^x ((1 - t) a + t b) dt = u (a + b) / 2
+    return u * (a + b) / (a + sqrt(max(a * a + (b * b - a * a) * u, 0.0)));
+}
+
+vec2 fpp_warp(vec2 p, vec4 f) {
+    float x = fpp_linear_icdf(p.x, f.x + f.z, f.y + f.w);
+    float y = fpp_linear_icdf(p.y, mix(f.x, f.y, x), mix(f.z, f.w, x));
+    return vec2(x, y);
+}
+
 struct FppSum {
     float k;      // reflecting microdetails counted in the footprint
     float cells;  // cells visited with some overlap
@@ -184,11 +217,20 @@ FppSum fpp_level(Footprint f, int L, float lambda, Biscale b, vec2 q, vec2 hv_ce
             uvec2 cell = origin + uvec2(off);
             uvec4 rnd = pcg4d(uvec4(cell, uint(L + 1024), FPP_SEED));
             float n = n_cell;
+            // talk: "randomize the microdetail density per texture grid
+            // cell". A factor per cell would show the grid's cells (fixed in
+            // texture space, tens of pixels wide up close) as squares; the
+            // factors sit at the cells' corners instead, shared with the
+            // neighbours, and the density is bilinear between them: the cell
+            // holds n times their mean, placed by the bilinear density
+            // (fpp_warp). Each factor has mean 1 (fpp_density), so E[N] holds.
+            vec4 fc = vec4(1.0);   // corner factors (0,0), (1,0), (0,1), (1,1)
             if (uDensityRandomization > 0.0) {
-                // talk: "randomize the microdetail density per texture grid
-                // cell"; log-normal with mean 1 so E[N] is unchanged
-                float sg = uDensityRandomization;
-                n *= exp(sg * normal_quantile(u01(rnd.x)) - 0.5 * sg * sg);
+                uvec2 c0 = cell;
+                uvec2 c1 = c0 + uvec2(1u);
+                fc = vec4(fpp_density(uvec3(c0.x, c0.y, uint(L))), fpp_density(uvec3(c1.x, c0.y, uint(L))),
+                          fpp_density(uvec3(c0.x, c1.y, uint(L))), fpp_density(uvec3(c1.x, c1.y, uint(L))));
+                n *= 0.25 * (fc.x + fc.y + fc.z + fc.w);
             }
             ivec2 hc = ivec2(floor(q / hv_cell + vec2(u01(rnd.z), u01(rnd.w))));
             // the (cell, half-vector cell) words: one PCG hash of the cell's
@@ -224,7 +266,7 @@ FppSum fpp_level(Footprint f, int L, float lambda, Biscale b, vec2 q, vec2 hv_ce
                 uint x = (uint(i) ^ hr.z) * 747796405u + 2891336453u;
                 x = ((x >> ((x >> 28u) + 4u)) ^ x) * 277803737u;
                 x ^= x >> 22u;
-                vec2 at = (vec2(float(x & 0xFFFFu), float(x >> 16u)) + 0.5) * (1.0 / 65536.0);
+                vec2 at = fpp_warp((vec2(float(x & 0xFFFFu), float(x >> 16u)) + 0.5) * (1.0 / 65536.0), fc);
                 vec2 dp = corner + (swap ? at.yx : at);   // at: cell-local, unswapped axes
                 inside += (abs(dot(dp, e1)) <= a && abs(dot(dp, e2)) <= h) ? 1.0 : 0.0;
             }
@@ -239,7 +281,7 @@ FppSum fpp_level(Footprint f, int L, float lambda, Biscale b, vec2 q, vec2 hv_ce
                 uint x = fpp_permute(uint(i), bits, hr.z);
                 if (float(x) >= np) continue;   // a rank of the other level's share
                 k += 1.0;
-                vec2 at = fpp_place(x, hr.w);
+                vec2 at = fpp_warp(fpp_place(x, hr.w), fc);
                 vec2 dp = corner + (swap ? at.yx : at);
                 inside += (abs(dot(dp, e1)) <= a && abs(dot(dp, e2)) <= h) ? 1.0 : 0.0;
             }
