@@ -15,13 +15,28 @@ IMAGE_SUFFIXES = (".png", ".npy")
 
 
 def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> Path:
+    """Write ``data`` to ``path`` so that, whenever the process dies, ``path`` holds its old or its new content.
+
+    The bytes go to a file beside ``path``, flushed to the disk (fsync), then
+    renamed over ``path``. Where Linux offers ``O_TMPFILE`` that file has no
+    name until it is complete, so a process killed while writing (even by
+    SIGKILL) leaves nothing behind; it is given a temporary name only for
+    the instant between the link and the rename. A temporary name carries
+    the writer's process id (``.NAME.PID.XXXX.tmp``), and the next write to
+    ``path`` removes those of processes that no longer run.
+    """
     path = Path(path)
     if not path.parent.exists():
         raise BadInput(f"{path}: the folder {path.parent} does not exist")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    _remove_stale_temporaries(path)
+    if _write_unnamed(path, data):
+        return path
+    fd, tmp = tempfile.mkstemp(prefix=_temp_prefix(path), suffix=".tmp", dir=path.parent)
     try:
         with os.fdopen(fd, "wb") as f:
             f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
         os.chmod(tmp, 0o666 & ~current_umask())  # mkstemp makes 0600; a user's file gets their umask
         os.replace(tmp, path)
     except BaseException:
@@ -29,6 +44,89 @@ def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> Path:
             os.unlink(tmp)
         raise
     return path
+
+
+def _temp_prefix(path: Path) -> str:
+    return f".{path.name}.{os.getpid()}."
+
+
+def _write_unnamed(path: Path, data: bytes) -> bool:
+    """O_TMPFILE: write an unnamed file in ``path``'s folder, link it under a temporary name, rename it.
+
+    False where the system or the file system cannot (then nothing was created).
+    """
+    flag = getattr(os, "O_TMPFILE", None)
+    if flag is None:
+        return False
+    try:
+        fd = os.open(path.parent, flag | os.O_WRONLY, 0o666)  # the mode is masked by the umask
+    except OSError:
+        return False
+    tmp = None
+    try:
+        folder = os.open(path.parent, os.O_RDONLY | getattr(os, "O_DIRECTORY", 0))
+    except OSError:
+        os.close(fd)
+        return False
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
+            for _ in range(8):
+                name = path.parent / f"{_temp_prefix(path)}{os.urandom(4).hex()}.tmp"
+                try:
+                    # a directory descriptor makes Python call linkat(AT_SYMLINK_FOLLOW): link() would
+                    # link the /proc symlink itself (EXDEV)
+                    os.link(f"/proc/self/fd/{f.fileno()}", name, src_dir_fd=folder, follow_symlinks=True)
+                except FileExistsError:
+                    continue
+                except OSError:
+                    return False  # no /proc, or linkat refused: the unnamed file goes with its descriptor
+                tmp = name
+                break
+            else:
+                return False
+        os.replace(tmp, path)
+        return True
+    except BaseException:
+        if tmp is not None and os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    finally:
+        os.close(folder)
+
+
+def _remove_stale_temporaries(path: Path) -> None:
+    """Temporary files of earlier writes to ``path`` whose process is gone (killed between link and rename)."""
+    try:
+        names = [p for p in path.parent.glob(f".{glob_escape(path.name)}.*.tmp")]
+    except OSError:
+        return
+    for p in names:
+        pid = p.name[len(path.name) + 2:].split(".", 1)[0]
+        if not pid.isdigit() or int(pid) == os.getpid() or _alive(int(pid)):
+            continue
+        try:
+            p.unlink()
+        except OSError:
+            pass
+
+
+def glob_escape(name: str) -> str:
+    import glob
+
+    return glob.escape(name)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:
+        return True  # someone else's process: alive
+    return True
 
 
 def current_umask() -> int:

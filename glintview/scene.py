@@ -20,14 +20,13 @@ from __future__ import annotations
 
 import math
 import os
-import tempfile
 import tomllib
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Mapping
 
 from glintview import geometry
-from glintview.output import current_umask
+from glintview.output import atomic_write_bytes
 from glintview.errors import BadInput
 from glintview.params import Registry, Values, check_constraints
 
@@ -399,21 +398,7 @@ def save(scene: Scene, registry: Registry, path: str | os.PathLike) -> None:
     path = Path(path)
     if not path.parent.is_dir():
         raise BadInput(f"{path}: the folder {path.parent} does not exist")
-    text = dumps(scene, registry)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.chmod(tmp, 0o666 & ~current_umask())
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
+    atomic_write_bytes(path, dumps(scene, registry).encode("utf-8"))
 
 
 def _toml(v) -> str:

@@ -128,8 +128,14 @@ def _finish(fig, data: dict, path: Path, title: str, dpi: int = 110, rect=(0, 0.
     fig.suptitle(title, fontsize=10)
     _caption(fig, data)
     fig.tight_layout(rect=rect)
-    fig.savefig(path, dpi=dpi)
+    import io
+
+    from glintview.output import atomic_write_bytes
+
+    buf = io.BytesIO()
+    fig.savefig(buf, dpi=dpi, format=Path(path).suffix.lstrip(".") or "png")
     plt.close(fig)
+    atomic_write_bytes(path, buf.getvalue())
 
 
 def chart_cost_accuracy(data: dict, path: Path) -> None:

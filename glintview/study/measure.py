@@ -474,7 +474,9 @@ def run_study(session, out_dir: str | Path, settings: Settings = Settings(), com
             data["exhibits"] = [p.name for p in motion_exhibits(session, out, quick=settings.quick)]
     data["runtime_s"] = time.perf_counter() - t0
     # the charts and the report are made from the saved data, so that they can be re-made from it alike
-    (out / "study.json").write_text(json.dumps(_jsonable(data), indent=1, allow_nan=False) + "\n")
+    from glintview.output import atomic_write_bytes
+
+    atomic_write_bytes(out / "study.json", (json.dumps(_jsonable(data), indent=1, allow_nan=False) + "\n").encode())
     saved = load_data(out / "study.json")
     write_outputs(saved, out)
     saved["runtime_s_with_outputs"] = time.perf_counter() - t0
