@@ -521,7 +521,7 @@ class Viewer:
             "methods": self.catalog.method_names,
             "render_error": self.render_error,
             "gl_warning": self.gl_warning,
-            "reloads": [{"program": e.program, "ok": e.ok, "compile_s": e.compile_s, "latency_s": e.latency_s,
+            "reloads": [{"program": e.program, "ok": e.ok, "when": e.when, "compile_s": e.compile_s, "latency_s": e.latency_s,
                          "refined_s": e.refined_s,
                          "detect_s": None if e.saved is None or e.detected is None else e.detected - e.saved,
                          "error": e.error} for e in self.reloader.events],
@@ -533,5 +533,14 @@ class Viewer:
             "refine": self.refiner.status(),
             "camera": {"preset": self.camera_name, **{k: v for k, v in vars(self.orbit.camera()).items() if k != "name"}},
             "script_log": self.runner.log if self.runner else [],
+            "script_edits": self.runner.edits if self.runner else [],
+            "resources": _resources(),
         }
         atomic_write_bytes(path, json.dumps(data, indent=1, default=str).encode("utf-8"))
+
+
+def _resources() -> dict:
+    """Live GL objects and resident memory (glintview/soak/live.py), for soaks of a long run."""
+    from glintview.soak import live
+
+    return {"rss_kb": live.rss_kb(), "gl_objects": live.gl_objects()}

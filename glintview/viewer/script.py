@@ -20,6 +20,8 @@ Actions (optional fields in brackets):
 * ``compare`` [on] [divider] [edit A|B]; ``copy`` from to;
 * ``edit`` file (relative to the shaders root) and one of ``replace`` [old, new], ``append`` text, ``text``;
   written atomically (as editors save), the time noted for ``wait_reload``;
+* ``delete`` file: remove a file under the shaders root (an editor's save by delete and rename; the
+  library keeps the last good program until the file is back);
 * ``wait_reload`` [timeout]: until the library rebuilt (or failed to rebuild) after the last edit, and a
   successful rebuild's image is on screen;
 * ``wait_idle`` [timeout]: until no coarse image awaits refinement; ``wait_frames`` n;
@@ -58,6 +60,7 @@ ACTIONS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
     "compare": ((), ("on", "divider", "edit")),
     "copy": (("from", "to"), ()),
     "edit": (("file",), ("replace", "append", "text")),
+    "delete": (("file",), ()),
     "wait_reload": ((), ("timeout",)),
     "wait_idle": ((), ("timeout",)),
     "wait_frames": (("n",), ()),
@@ -193,8 +196,10 @@ class Runner:
         self._i = 0
         self._current = None
         self.last_edit: float | None = None  # time.time() of the last edit
+        self.last_edit_path: Path | None = None  # and the file it wrote
         self.quit = False
         self.log: list[str] = []
+        self.edits: list[list] = []  # [time.time(), file, "edit" | "delete"] of every edit and delete, in order
 
     @property
     def done(self) -> bool:
@@ -361,7 +366,19 @@ class Runner:
         else:
             new = a.args["text"]
         self.last_edit = time.time()
+        self.last_edit_path = path
+        self.edits.append([self.last_edit, a.args["file"], "edit"])
         write_atomic(path, new)
+        return
+        yield
+
+    def _do_delete(self, a):
+        root = self.viewer.shaders_root.resolve()
+        path = (root / a.args["file"]).resolve()
+        if root not in path.parents or not path.is_file():
+            raise ScriptFailed(f"{a.where(self.where)}: {a.args['file']}: not a file under the shaders root {root}")
+        self.edits.append([time.time(), a.args["file"], "delete"])
+        path.unlink()
         return
         yield
 
@@ -370,8 +387,14 @@ class Runner:
         if self.last_edit is None:
             raise ScriptFailed(f"{a.where(self.where)}: no edit to wait for")
         deadline = time.monotonic() + float(a.args.get("timeout", 30.0))
+        # a file that built programs use: wait for their rebuild, not only the method list's re-read
+        # (a method file's save re-reads the list first; a second save before the rebuild would merge)
+        from glintview.viewer.reload import label
+
+        edited = self.last_edit_path
+        users = {label(h) for h in v.library.handles if edited in {Path(f).resolve() for f in h.files}}
         while True:
-            events = [e for e in v.reloader.events if e.when >= self.last_edit]
+            events = [e for e in v.reloader.events if e.when >= self.last_edit and (not users or e.program in users)]
             if events and not v.reloader.awaiting_image and not v.render_pending():
                 return
             if time.monotonic() > deadline:
