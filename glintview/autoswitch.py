@@ -27,8 +27,21 @@ def _fpp_layout(values: Mapping[str, object] | None) -> str:
     return "stratified" if (lu * lv) / (gu * gv) > 1.0 / 16.0 else "uniform"
 
 
+def _fpp_density_field(values: Mapping[str, object] | None) -> str:
+    """fpp's density field: its code (four corner hashes a cell, a warp a place) only where the density varies.
+
+    A software rasterizer runs a branch's code whether or not a pixel takes
+    it, so the field that a density randomisation of 0 leaves at 1 everywhere
+    is compiled out rather than skipped.
+    """
+    if values is None:
+        return "bilinear"
+    return "bilinear" if values["material.density_randomization"] > 0.0 else "none"
+
+
 RULES: dict[tuple[str, str], Callable[[Mapping[str, object] | None], str]] = {
     ("fpp", "layout"): _fpp_layout,
+    ("fpp", "density_field"): _fpp_density_field,
 }
 
 

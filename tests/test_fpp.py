@@ -229,6 +229,9 @@ def test_layout_auto_follows_the_material(probe):
     assert resolve("fpp", "layout", "auto", {**v, "material.micro_roughness": (0.1, 0.1)}) == "stratified"
     assert resolve("fpp", "layout", "uniform", v) == "uniform"  # an explicit choice stays
     assert resolve("zk16", "coverage", "count", v) == "count"  # other switches are not touched
+    # the density field's code only where the density varies (a define: llvmpipe runs untaken branches)
+    assert resolve("fpp", "density_field", "auto", {**v, "material.density_randomization": 0.0}) == "none"
+    assert resolve("fpp", "density_field", "auto", {**v, "material.density_randomization": 0.5}) == "bilinear"
 
 
 def test_no_nan_or_inf_in_any_view(session, probe):

@@ -3,6 +3,7 @@
 // @param level_bias float 0.0 range=-4:4 "shift of the material's grid by levels (between two: both, with shares): changes the cost, never the statistics"
 // @param hv_scale float 1.0 range=0.125:8 scale=log "half-vector cell width in units of alpha_l"
 // @param aniso_glints bool true "stretch the texture grid by the meso-roughness anisotropy (glints follow brushing)"
+// @param density_field choice auto choices=auto|bilinear|none define "the density randomisation's field: bilinear between log-normal factors at the grid's corners, or none (no randomisation, its code left out); auto: none where material.density_randomization is 0"
 // @param layout choice auto choices=auto|stratified|uniform define "places of a crossed cell's reflecting microdetails: stratified (exact for any P_g), uniform (cheaper; a crossed cell's variance too high by up to 1 / (1 - P_g)), auto: stratified where alpha_l / alpha_g > 1/4"
 //
 // The exact model of docs/accuracy.md as one fixed point process, evaluated
@@ -80,6 +81,10 @@ uniform bool p_aniso_glints;
 // where it is not taken): 0 auto (resolved by the host), 1 stratified, 2 uniform
 #ifndef P_LAYOUT
 #define P_LAYOUT 1
+#endif
+// P_DENSITY_FIELD (a define, like the layout): 0 auto (resolved by the host), 1 bilinear, 2 none
+#ifndef P_DENSITY_FIELD
+#define P_DENSITY_FIELD 1
 #endif
 
 // Cost on a software rasterizer (llvmpipe): every branch's code runs under a
@@ -161,6 +166,9 @@ float fpp_linear_icdf(float u, float a, float b) {
 }
 
 vec2 fpp_warp(vec2 p, vec4 f) {
+#if P_DENSITY_FIELD == 2
+    return p;   // no density field: the places stay uniform
+#endif
     float x = fpp_linear_icdf(p.x, f.x + f.z, f.y + f.w);
     float y = fpp_linear_icdf(p.y, mix(f.x, f.y, x), mix(f.z, f.w, x));
     return vec2(x, y);
@@ -225,6 +233,7 @@ FppSum fpp_level(Footprint f, int L, float lambda, Biscale b, vec2 q, vec2 hv_ce
             // holds n times their mean, placed by the bilinear density
             // (fpp_warp). Each factor has mean 1 (fpp_density), so E[N] holds.
             vec4 fc = vec4(1.0);   // corner factors (0,0), (1,0), (0,1), (1,1)
+#if P_DENSITY_FIELD != 2
             if (uDensityRandomization > 0.0) {
                 uvec2 c0 = cell;
                 uvec2 c1 = c0 + uvec2(1u);
@@ -232,6 +241,7 @@ FppSum fpp_level(Footprint f, int L, float lambda, Biscale b, vec2 q, vec2 hv_ce
                           fpp_density(uvec3(c0.x, c1.y, uint(L))), fpp_density(uvec3(c1.x, c1.y, uint(L))));
                 n *= 0.25 * (fc.x + fc.y + fc.z + fc.w);
             }
+#endif
             ivec2 hc = ivec2(floor(q / hv_cell + vec2(u01(rnd.z), u01(rnd.w))));
             // the (cell, half-vector cell) words: one PCG hash of the cell's
             // word and the half-vector cell, then multiply-xorshift steps for
