@@ -3,7 +3,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 READY := $(VENV)/.ready
 
-.PHONY: run test check bench chart docs scene-reference demo clean
+.PHONY: run test check bench chart docs scene-reference demo soak clean
 
 run: $(READY) ; $(PY) -m glintview start
 test: $(READY) ; $(PY) -m pytest -q
@@ -21,6 +21,9 @@ scene-reference: $(READY)
 demo: $(READY)
 	mkdir -p out
 	$(foreach s,$(basename $(notdir $(wildcard scenes/*.toml))),$(PY) -m glintview animate $(s) -o out/$(s).mp4 &&) true
+# issue 14's long reliability runs (parameter fuzz, kills during writes, hot-reload and viewer soaks under Xvfb):
+# about 30 minutes on llvmpipe, 2 cores (SOAK_ARGS="--viewer-rounds 1200": 14); writes docs/reliability.md
+soak: $(READY) ; $(PY) -m glintview.soak -o docs/reliability.md $(SOAK_ARGS)
 clean: ; rm -rf $(VENV) out build dist
 
 $(READY): pyproject.toml

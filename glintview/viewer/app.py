@@ -530,6 +530,7 @@ class Viewer:
                 "sha1": hashlib.sha1(image.tobytes()).hexdigest()},
             "timings_ms": {s: {n: median(t.samples[n]) for n in list(t.samples)} for s, t in self.timers.items()},
             "cpu": self.clock.summary(),
+            "cpu_ms_last": list(self.clock.cpu_ms),  # per frame, the last one frame - 1
             "refine": self.refiner.status(),
             "camera": {"preset": self.camera_name, **{k: v for k, v in vars(self.orbit.camera()).items() if k != "name"}},
             "script_log": self.runner.log if self.runner else [],

@@ -73,7 +73,8 @@ class FrameClock:
             if not xs:
                 return None
             xs_sorted = sorted(xs)
-            return {"median": statistics.median(xs), "p90": xs_sorted[int(0.9 * (len(xs) - 1))], "n": len(xs)}
+            return {"median": statistics.median(xs), "p90": xs_sorted[int(0.9 * (len(xs) - 1))], "max": xs_sorted[-1],
+                    "n": len(xs)}
 
         return {"fps": self.fps, "cpu_ms": stats(self.cpu_ms), "imgui_gl_submit_ms": stats(self.gl_submit_ms)}
 

@@ -1,0 +1,32 @@
+"""The viewer soak (issue 14) at its make-test size: a short scripted run of slider moves and drags, method
+switches, A/B toggles, camera moves and preset saves in one viewer under Xvfb.
+
+``make soak`` runs 2400 rounds (about 20 minutes; glintview/soak/viewer.py, docs/reliability.md).
+"""
+
+import shutil
+
+import pytest
+
+from glintview.soak import viewer
+
+pytestmark = [
+    pytest.mark.window,
+    pytest.mark.skipif(shutil.which("xvfb-run") is None, reason="xvfb-run is not installed: no display for the viewer"),
+]
+
+
+def test_a_short_scripted_viewer_run(tmp_path):
+    r = viewer.run(15, folder=tmp_path, warm=5)
+    assert r.rc == 0, r.stderr
+    assert len(r.rows) == 3 and all(row[2] and row[3] for row in r.rows)  # memory and GL objects reported
+    assert len(r.frame_ms) > 50 and r.median_ms is not None and r.worst
+    assert r.gl_growth is not None and r.rss_growth is not None and r.worst_frame_ratio is not None
+
+
+def test_the_plan_covers_every_kind_of_action():
+    acts = viewer.plan(12, ["fpp", "zk16", "smooth"])
+    kinds = {a["do"] for a in acts}
+    assert kinds >= {"slider", "drag", "set", "compare", "orbit", "pan", "zoom", "reset", "camera", "drag_view",
+                     "save_preset", "load_preset", "report"}
+    assert {a["value"] for a in acts if a["do"] == "set" and a.get("side") is None} == {"fpp", "zk16", "smooth"}
