@@ -347,17 +347,19 @@ def _check_gl(ctx, what: str) -> None:
         raise WorkFailed(f"{what}: OpenGL error {err}")
 
 
-def cells_figures(renderer) -> tuple[float, float, float]:
-    """(mean cells over shaded pixels, max cells, shaded fraction) from the cells view in ``renderer.hdr``.
+def cells_figures(renderer) -> tuple[float, float, float, float]:
+    """(mean cells, max cells, shaded fraction, mean points) over shaded pixels, from the cells view in ``renderer.hdr``.
 
     Shaded: drawn and lit (the cells view's G channel), the pixels where
-    the timed beauty frames evaluate the glint method.
+    the timed beauty frames evaluate the glint method; the cells view's B
+    channel holds the points placed (shaders/shade.frag).
     """
     hdr = renderer.read_hdr()
     covered = (hdr[..., 3] > 0.0) & (hdr[..., 1] > 0.0)
-    cells = hdr[..., 0]
-    mean = float(cells[covered].mean()) if covered.any() else 0.0
-    return mean, float(cells[covered].max()) if covered.any() else 0.0, float(covered.mean())
+    if not covered.any():
+        return 0.0, 0.0, float(covered.mean()), 0.0
+    cells, points = hdr[..., 0][covered], hdr[..., 2][covered]
+    return float(cells.mean()), float(cells.max()), float(covered.mean()), float(points.mean())
 
 
 def measure(session, job: Job, size: tuple[int, int], frames: int, warmup: int, timer,
@@ -372,9 +374,7 @@ def measure(session, job: Job, size: tuple[int, int], frames: int, warmup: int, 
         # Untimed: compiles the program, uploads the mesh, and measures the cells.
         r.timer = NullTimer()
         r.render(job.scene.with_values({"render.view": "cells"}), job.camera, size)
-        cells_mean, cells_max, coverage = cells_figures(r)
-        r.render(job.scene.with_values({"render.view": "points"}), job.camera, size)
-        points_mean = cells_figures(r)[0]
+        cells_mean, cells_max, coverage, points_mean = cells_figures(r)
         r.timer = timer
         # Warm-up: at least `warmup` frames and `warmup_s` seconds (a GPU's clocks ramp up).
         t0, done = time.perf_counter(), 0

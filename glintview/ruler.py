@@ -148,12 +148,11 @@ def neighbour_correlation(images) -> tuple[float, float, float, float]:
     if var <= 0.0:
         return math.nan, math.nan, math.nan, math.nan
 
-    def lag(a, b):
-        return sum(float(np.mean(f(c) * g(c))) for c in cs for f, g in [(a, b)]) / len(cs) / var
+    def lag(du: int, dv: int) -> float:
+        """Mean product of pixels dv rows and du columns apart, over the whole set's variance."""
+        return sum(float(np.mean(c[dv:, du:] * c[:c.shape[0] - dv, :c.shape[1] - du])) for c in cs) / len(cs) / var
 
-    cu = lag(lambda c: c[:, 1:], lambda c: c[:, :-1])
-    cv = lag(lambda c: c[1:, :], lambda c: c[:-1, :])
-    cd = lag(lambda c: c[1:, 1:], lambda c: c[:-1, :-1])
+    cu, cv, cd = lag(1, 0), lag(0, 1), lag(1, 1)
     pairs = sum((c.shape[0] - 1) * (c.shape[1] - 1) for c in cs)
     return cu, cv, cd, 1.0 / math.sqrt(max(pairs, 1))
 

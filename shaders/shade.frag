@@ -96,6 +96,8 @@ void main() {
         value = r.anisotropy;
     }
     // G: whether the beauty view shades this pixel (lit and facing the
-    // viewer), so that cell counts can be taken over the work a frame does
-    fragColor = vec4(value, lit ? 1.0 : 0.0, 0.0, 1.0);
+    // viewer), so that cell counts can be taken over the work a frame does;
+    // B, in the cells view: the points too, the other unit of that work
+    // (one frame gives the bench both)
+    fragColor = vec4(value, lit ? 1.0 : 0.0, uView == 3 ? r.points : 0.0, 1.0);
 }

@@ -27,6 +27,20 @@ def save_failure_image(name: str, x) -> str:
     return str(path)
 
 
+class Lent:
+    """The shared session, lent to a command for one ``with`` block (it stays open afterwards):
+    stands in for the command's own ``open_session()`` in in-process CLI tests."""
+
+    def __init__(self, session):
+        self.session = session
+
+    def __enter__(self):
+        return self.session
+
+    def __exit__(self, *exc):
+        return False
+
+
 @pytest.fixture(scope="session")
 def gl_session():
     from glintview import context

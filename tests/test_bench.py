@@ -15,6 +15,7 @@ from glintview import bench, context, paths, timing
 from glintview.cli import main
 from glintview.commands import bench as bench_cmd
 from glintview.registry import catalog as make_catalog
+from conftest import Lent
 
 SIZE = (64, 36)
 FRAMES, WARMUP = 2, 1
@@ -23,23 +24,10 @@ MD_HEAD = ("| Scene | Polys | Isotropic ms | Grazing ms | grazing/isotropic | zk
            "points mean | paper isotropic ms | paper grazing ms |")
 
 
-class _Lent:
-    """The shared session, lent to the command for one ``with`` block (it stays open afterwards)."""
-
-    def __init__(self, session):
-        self.session = session
-
-    def __enter__(self):
-        return self.session
-
-    def __exit__(self, *exc):
-        return False
-
-
 @pytest.fixture
 def cli(session, monkeypatch, capsys):
     """Run ``glintview ARGS`` in-process on the shared session; (status, stdout, stderr)."""
-    monkeypatch.setattr(bench_cmd, "open_session", lambda device=None: _Lent(session))
+    monkeypatch.setattr(bench_cmd, "open_session", lambda device=None: Lent(session))
 
     def run(*args):
         status = main(["bench", *map(str, args)])
@@ -76,6 +64,8 @@ def test_every_figure_is_positive_and_every_pass_has_the_frames(report):
             assert 0 < r.cells_mean <= r.cells_max
         else:  # the smooth BRDF evaluates no cells
             assert r.cells_mean == r.cells_max == 0
+        # points (the cells view's B channel): fpp places microdetails in crossed cells, zk16's default none
+        assert (r.points_mean > 0) == (r.method == "fpp"), (r.method, r.camera, r.points_mean)
 
 
 def test_timer_is_the_wall_clock_on_a_software_renderer(session, report):

@@ -19,27 +19,17 @@ from glintview import bench, context, rawgl, renderer as renderer_mod, timing
 from glintview.cli import main
 from glintview.commands import bench as bench_cmd
 from glintview.context import ContextInfo
+from conftest import Lent
 
 REPO = Path(__file__).resolve().parent.parent
 TINY = ["--size", "64x36", "--frames", "2", "--warmup", "0"]
 ROWS = ["fullscreen", "--camera", "isotropic", "--method", "smooth", "zk16"]
 
 
-class _Lent:
-    def __init__(self, session):
-        self.session = session
-
-    def __enter__(self):
-        return self.session
-
-    def __exit__(self, *exc):
-        return False
-
-
 @pytest.fixture
 def cli(session, monkeypatch, capsys):
     """``glintview bench ARGS`` in-process on the shared session; (status, stdout, stderr), and the timers made."""
-    monkeypatch.setattr(bench_cmd, "open_session", lambda device=None: _Lent(session))
+    monkeypatch.setattr(bench_cmd, "open_session", lambda device=None: Lent(session))
     made = []
     real = timing.timer_for
 

@@ -63,9 +63,9 @@
 // density randomisation.
 // Cell counts switch from the exact walk to the skew-corrected normal of
 // lib/binomial.glsl (exact mean and variance) at a variance of 8, not 24:
-// walks of at most ~20 steps. Measured (glintview profile): the draws were
-// 35 to 40% of the frame, and this saved 5 to 10% of it; the sweep's bias
-// and zero fraction did not move beyond their standard errors.
+// walks of at most ~20 steps (the draws are a fifth to a third of the
+// frame: glintview profile); the sweep's bias and zero fraction did not move
+// beyond their standard errors (glintview stats).
 #define BINOMIAL_NORMAL_VARIANCE 8.0
 #include "lib/glint_api.glsl"
 #include "lib/biscale.glsl"
@@ -184,35 +184,15 @@ struct FppSum {
 // `share` of every cell's microdetails.
 FppSum fpp_level(Footprint f, int L, float lambda, Biscale b, vec2 q, vec2 hv_cell, float share, float most) {
     FppSum s = FppSum(0.0, 0.0, 0.0);
-    float cs = exp2(float(L));
-    uvec2 origin;
-    vec2 c;
-    cell_of_centre(f, L, origin, c);
-    float a = 0.5 * f.major / cs;   // half sides of the footprint rectangle, in cells
-    float h = 0.5 * f.minor / cs;
-    // the thick-line raster of zk16: columns along the dominant axis of the
-    // long side, in each only the rows the rectangle's strip crosses
-    bool swap = abs(f.dir.y) > abs(f.dir.x);
-    vec2 e1 = swap ? f.dir.yx : f.dir;
-    vec2 e2 = vec2(-e1.y, e1.x);
-    vec2 cc = swap ? c.yx : c;
-    float hx = a * abs(e1.x) + h * abs(e1.y);
-    float hy = a * abs(e1.y) + h * abs(e1.x);
-    float slope = e1.y / e1.x;
-    float thick = h / abs(e1.x);
-    // a unit cell's half extent along e1 and along e2 (the same for both)
-    float r = 0.5 * (abs(e1.x) + abs(e1.y));
+    CellWalk walk = cell_walk(f, L);   // lib/footprint.glsl, the raster zk16 walks too
+    float a = walk.a, h = walk.h, r = walk.r;
+    vec2 e1 = walk.e1, e2 = walk.e2, cc = walk.cc;
+    bool swap = walk.swap;
     float n_cell = exp2(2.0 * (float(L) + lambda));   // microdetails of one cell (see glint_ndf)
-    int x0 = int(floor(cc.x - hx));
-    int x1 = int(floor(cc.x + hx));
     int visited = 0;
-    for (int ix = x0; ix <= x1 && visited < FPP_MAX_CELLS_PER_LEVEL; ++ix) {
-        float xa = max(float(ix), cc.x - hx);
-        float xb = min(float(ix + 1), cc.x + hx);
-        float ya = cc.y + (xa - cc.x) * slope;
-        float yb = cc.y + (xb - cc.x) * slope;
-        int y0 = int(floor(max(min(ya, yb) - thick, cc.y - hy)));
-        int y1 = int(floor(min(max(ya, yb) + thick, cc.y + hy)));
+    for (int ix = walk.x0; ix <= walk.x1 && visited < FPP_MAX_CELLS_PER_LEVEL; ++ix) {
+        int y0, y1;
+        cell_walk_rows(walk, ix, y0, y1);
         for (int iy = y0; iy <= y1; ++iy) {
             vec2 d = vec2(float(ix), float(iy)) + 0.5 - cc;
             float da = abs(dot(d, e1));
@@ -221,8 +201,7 @@ FppSum fpp_level(Footprint f, int L, float lambda, Biscale b, vec2 q, vec2 hv_ce
             if (visited >= FPP_MAX_CELLS_PER_LEVEL) break;
             ++visited;
             s.cells += 1.0;
-            ivec2 off = swap ? ivec2(iy, ix) : ivec2(ix, iy);
-            uvec2 cell = origin + uvec2(off);
+            uvec2 cell = cell_walk_cell(walk, ix, iy);
             uvec4 rnd = pcg4d(uvec4(cell, uint(L + 1024), FPP_SEED));
             float n = n_cell;
             // talk: "randomize the microdetail density per texture grid

@@ -85,38 +85,19 @@ struct LevelSum {
 LevelSum zk16_level(Footprint f, int L, Biscale b, vec2 q, vec2 hv_cell, float share) {
     LevelSum s = LevelSum(0.0, 0.0, 0.0, 0.0);
     float cs = exp2(float(L));
-    uvec2 origin;
-    vec2 c;
-    cell_of_centre(f, L, origin, c);
-    float a = 0.5 * f.major / cs;   // half sides of the footprint rectangle, in cells
-    float h = 0.5 * f.minor / cs;
-    // Walk the columns of the dominant axis of the long side; in each column
-    // only the rows that the rectangle's strip crosses (a thick-line raster),
-    // so a 16:1 footprint at any angle visits about area + perimeter cells.
-    bool swap = abs(f.dir.y) > abs(f.dir.x);
-    vec2 e1 = swap ? f.dir.yx : f.dir;
-    vec2 e2 = vec2(-e1.y, e1.x);
-    vec2 cc = swap ? c.yx : c;
-    float hx = a * abs(e1.x) + h * abs(e1.y);
-    float hy = a * abs(e1.y) + h * abs(e1.x);
-    float slope = e1.y / e1.x;
-    float thick = h / abs(e1.x);
+    CellWalk walk = cell_walk(f, L);   // lib/footprint.glsl
+    float a = walk.a, h = walk.h, r = walk.r;
+    vec2 e1 = walk.e1, e2 = walk.e2, cc = walk.cc;
+    bool swap = walk.swap;
     // a cell is treated as a square of half-width r in the rectangle's frame:
     // exact coverage when the footprint is axis-aligned
-    float r = 0.5 * (abs(e1.x) + abs(e1.y));
     float inv_cell_area = 1.0 / (4.0 * r * r);
     float cell_n = uDensity * cs * cs * share;   // stretch preserves area: cs^2 of uv
-    int x0 = int(floor(cc.x - hx));
-    int x1 = int(floor(cc.x + hx));
     int visited = 0;
     bool capped = false;
-    for (int ix = x0; ix <= x1 && !capped; ++ix) {
-        float xa = max(float(ix), cc.x - hx);
-        float xb = min(float(ix + 1), cc.x + hx);
-        float ya = cc.y + (xa - cc.x) * slope;
-        float yb = cc.y + (xb - cc.x) * slope;
-        int y0 = int(floor(max(min(ya, yb) - thick, cc.y - hy)));
-        int y1 = int(floor(min(max(ya, yb) + thick, cc.y + hy)));
+    for (int ix = walk.x0; ix <= walk.x1 && !capped; ++ix) {
+        int y0, y1;
+        cell_walk_rows(walk, ix, y0, y1);
         for (int iy = y0; iy <= y1; ++iy) {
             vec2 d = vec2(float(ix), float(iy)) + 0.5 - cc;
             float da = dot(d, e1);
@@ -129,8 +110,7 @@ LevelSum zk16_level(Footprint f, int L, Biscale b, vec2 q, vec2 hv_cell, float s
                 break;
             }
             ++visited;
-            ivec2 off = swap ? ivec2(iy, ix) : ivec2(ix, iy);
-            uvec2 cell = origin + uvec2(off);
+            uvec2 cell = cell_walk_cell(walk, ix, iy);
             uvec4 rnd = cell_random(cell, L);
             float n = cell_n;
             if (uDensityRandomization > 0.0) {

@@ -70,3 +70,55 @@ void cell_of_centre(Footprint f, int L, out uvec2 cell, out vec2 inside) {
         inside = (vec2(f.base - (o << L)) + f.frac) * exp2(float(-L));
     }
 }
+
+// The cells of level L (side 2^L grid units) that a footprint rectangle may
+// touch, as a thick-line raster: the columns of the dominant axis of its long
+// side, and in each column only the rows the rectangle's strip crosses, so a
+// 16:1 footprint at any angle visits about area + perimeter cells. The walk
+// works in swapped axes (the dominant one first); cell_walk_cell maps back.
+struct CellWalk {
+    uvec2 origin;  // the level-L cell holding the footprint's centre
+    vec2 cc;       // the centre, in cells from origin's corner (swapped axes)
+    vec2 e1, e2;   // the rectangle's long and short axis (swapped axes)
+    float a, h;    // its half sides, in cells
+    float r;       // a unit cell's half extent along e1 and along e2 (the same)
+    bool swap;
+    float hx, hy, slope, thick;
+    int x0, x1;    // the columns
+};
+
+CellWalk cell_walk(Footprint f, int L) {
+    CellWalk w;
+    vec2 c;
+    cell_of_centre(f, L, w.origin, c);
+    float cs = exp2(float(L));
+    w.a = 0.5 * f.major / cs;
+    w.h = 0.5 * f.minor / cs;
+    w.swap = abs(f.dir.y) > abs(f.dir.x);
+    w.e1 = w.swap ? f.dir.yx : f.dir;
+    w.e2 = vec2(-w.e1.y, w.e1.x);
+    w.cc = w.swap ? c.yx : c;
+    w.hx = w.a * abs(w.e1.x) + w.h * abs(w.e1.y);
+    w.hy = w.a * abs(w.e1.y) + w.h * abs(w.e1.x);
+    w.slope = w.e1.y / w.e1.x;
+    w.thick = w.h / abs(w.e1.x);
+    w.r = 0.5 * (abs(w.e1.x) + abs(w.e1.y));
+    w.x0 = int(floor(w.cc.x - w.hx));
+    w.x1 = int(floor(w.cc.x + w.hx));
+    return w;
+}
+
+// The rows y0..y1 of column ix that the rectangle's strip crosses.
+void cell_walk_rows(CellWalk w, int ix, out int y0, out int y1) {
+    float xa = max(float(ix), w.cc.x - w.hx);
+    float xb = min(float(ix + 1), w.cc.x + w.hx);
+    float ya = w.cc.y + (xa - w.cc.x) * w.slope;
+    float yb = w.cc.y + (xb - w.cc.x) * w.slope;
+    y0 = int(floor(max(min(ya, yb) - w.thick, w.cc.y - w.hy)));
+    y1 = int(floor(min(max(ya, yb) + w.thick, w.cc.y + w.hy)));
+}
+
+// The index of the walk's cell (ix, iy), in the grid's own axes.
+uvec2 cell_walk_cell(CellWalk w, int ix, int iy) {
+    return w.origin + uvec2(w.swap ? ivec2(iy, ix) : ivec2(ix, iy));
+}
