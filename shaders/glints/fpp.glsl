@@ -310,11 +310,7 @@ GlintResult glint_ndf(GlintInput g) {
     float most = far > C ? float(FPP_FAR_POINTS) : float(FPP_MAX_POINTS);
     // the cells a level spans: beyond the cap move up by whole levels,
     // keeping the share t, rather than let the cap cut the footprint short
-    for (int i = 0; i < 8; ++i) {
-        float cs0 = exp2(floor(lod));
-        if ((f.major / cs0 + 2.0) * (f.minor / cs0 + 2.0) <= float(FPP_MAX_CELLS_PER_LEVEL) || lod >= 28.0) break;
-        lod += 1.0;
-    }
+    lod = lod_within_cells(f, lod, float(FPP_MAX_CELLS_PER_LEVEL), 28.0);
     float L0 = floor(lod);
     float t = lod - L0;
     // paraboloid map of the half vector; near the normal a slope s is 2 q,

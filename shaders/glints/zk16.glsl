@@ -195,11 +195,7 @@ GlintResult glint_ndf(GlintInput g) {
     // beyond the cap (max anisotropy above 16, a negative level bias) move up
     // by whole levels, keeping the blend fraction, rather than let the cap cut
     // the footprint short
-    for (int i = 0; i < 8; ++i) {
-        float cs0 = exp2(floor(lod));
-        if ((f.major / cs0 + 2.0) * (f.minor / cs0 + 2.0) <= float(ZK16_MAX_CELLS_PER_LEVEL) || lod >= 29.0) break;
-        lod += 1.0;
-    }
+    lod = lod_within_cells(f, lod, float(ZK16_MAX_CELLS_PER_LEVEL), 29.0);
     float L0 = floor(lod);
     float t = lod - L0;
     // paraboloid map of the half vector; near the normal a slope s is 2 q,

@@ -122,3 +122,15 @@ void cell_walk_rows(CellWalk w, int ix, out int y0, out int y1) {
 uvec2 cell_walk_cell(CellWalk w, int ix, int iy) {
     return w.origin + uvec2(w.swap ? ivec2(iy, ix) : ivec2(ix, iy));
 }
+
+// lod raised by whole levels (its fraction kept) until the footprint spans at
+// most `most` cells of level floor(lod), or lod reaches `top`: a cap on the
+// cells a walk visits must never cut a footprint short.
+float lod_within_cells(Footprint f, float lod, float most, float top) {
+    for (int i = 0; i < 8; ++i) {
+        float cs0 = exp2(floor(lod));
+        if ((f.major / cs0 + 2.0) * (f.minor / cs0 + 2.0) <= most || lod >= top) break;
+        lod += 1.0;
+    }
+    return lod;
+}
