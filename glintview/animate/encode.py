@@ -14,7 +14,7 @@ Ctrl-C, the frames rendered so far, playable) or absent, never half-written.
 * a folder (a path without a suffix, or ending in /) gets 0000.png,
   0001.png, ...; with ``frame_format="exr"`` linear float RGB frames
   (the shading pass before tonemapping, no names burnt in) through the
-  OpenEXR package (the extra ``glintview[exr]``).
+  OpenEXR package (a dependency of glintview).
 """
 
 from __future__ import annotations
@@ -80,7 +80,7 @@ def _openexr():
         import OpenEXR
     except ImportError:
         raise BadInput("--frame-format exr: writing .exr needs the OpenEXR package "
-                       "(pip install 'glintview[exr]', or pip install openexr)") from None
+                       "(pip install openexr; a dependency of glintview)") from None
     return OpenEXR
 
 

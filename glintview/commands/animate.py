@@ -68,7 +68,7 @@ def configure(p):
                         "the second")
     p.add_argument("--frame-format", choices=encode.FRAME_FORMATS, default="png",
                    help="a folder's frames: png (tonemapped, default) or exr (linear float RGB of the shading pass, "
-                        "no names burnt in; needs the OpenEXR package: pip install 'glintview[exr]')")
+                        "no names burnt in; through the OpenEXR package)")
     p.add_argument("--flicker-map", metavar="PNG",
                    help="with --slide on a probe scene: also write the per-pixel flicker ratio map (and pooled "
                         "over 16x16 blocks) of every panel, with a colour bar")
