@@ -18,7 +18,7 @@ from typing import Iterable, Iterator, Mapping
 
 from glintview.errors import BadInput
 
-KINDS = ("float", "int", "bool", "choice", "vec2", "vec3", "rgb")
+KINDS = ("float", "int", "bool", "choice", "vec2", "vec3", "rgb", "file")
 
 
 @dataclass(frozen=True)
@@ -57,6 +57,8 @@ class Param:
             "vec2": f"a number or [x, y]{rng}",
             "vec3": f"[x, y, z]{rng}",
             "rgb": f"a number or [r, g, b]{rng}",
+            "file": "a file path" + (" or " + " or ".join(repr(c) for c in self.choices) if self.choices else "")
+                    + (' ("" for none)' if not self.choices else ""),
         }[self.kind] + (f" ({self.unit})" if self.unit else "")
 
     def parse(self, value, where: str):
@@ -95,6 +97,13 @@ class Param:
             if not isinstance(value, str) or value not in self.choices:
                 fail()
             return value
+        if k == "file":
+            # a path (a scene file's relative path is resolved against its folder by glintview.scene),
+            # a keyword of ``choices``, or "" for none; whether the file exists and reads is checked
+            # where it is loaded, with the file named
+            if not isinstance(value, str) or "\0" in value or (value != value.strip()):
+                fail()
+            return value
         n = {"vec2": 2, "vec3": 3, "rgb": 3}[k]
         if isinstance(value, (int, float)) and not isinstance(value, bool) and k != "vec3":
             return (number(value),) * n
@@ -106,6 +115,8 @@ class Param:
         """Parse a ``--set`` value: TOML-like literals (1e8, [0.2, 0.1], true, zk16)."""
         import tomllib
 
+        if self.kind == "file":
+            return self.parse(text[1:-1] if len(text) >= 2 and text[0] == text[-1] == '"' else text, where)
         try:
             value = tomllib.loads(f"v = {text}")["v"]
         except tomllib.TOMLDecodeError:
@@ -151,6 +162,24 @@ CORE: tuple[Param, ...] = (
     Param("material.diffuse", "rgb", (0.0, 0.0, 0.0),
           "Lambertian albedo under the glints (snow's white body); 0: glints only",
           lo=0.0, hi=1.0, uniform="uDiffuse"),
+    Param("material.uv_scale", "vec2", (1.0, 1.0),
+          "texture coordinates are multiplied by this (u, v) before anything samples them: the glint density "
+          "and the maps are per unit of scaled texture area, so a mesh with another uv layout needs another scale",
+          lo=1e-6, hi=1e6, scale="log", uniform="uUvScale"),
+    # Maps: images in (scaled) uv space, mipmapped, sampled per pixel (glintview/maps.py). Data maps
+    # scale their parameter; colour maps replace it.
+    Param("material.density_map", "file", "",
+          "greyscale image (PNG 0..1, or EXR) that multiplies material.density per texel: where glitter goes"),
+    Param("material.roughness_map", "file", "",
+          "image that multiplies material.roughness per texel (R along u, G along v; grey: both); "
+          "the result is kept in [0.01, 1]"),
+    Param("material.micro_roughness_map", "file", "",
+          "image that multiplies material.micro_roughness per texel (R along u, G along v; grey: both); "
+          "kept below the roughness on each axis"),
+    Param("material.diffuse_map", "file", "",
+          "colour image (sRGB PNG, or linear EXR) that replaces material.diffuse per texel"),
+    Param("material.f0_map", "file", "",
+          "colour image (sRGB PNG, or linear EXR) that replaces material.f0 per texel"),
     Param("light.type", "choice", "directional", "directional (sun-like) or point light", choices=("directional", "point"),
           uniform="uLightType"),
     Param("light.elevation", "float", 60.0, "directional light: angle above the tangent plane (z = 0 plane of the world)",
@@ -161,6 +190,20 @@ CORE: tuple[Param, ...] = (
     Param("light.intensity", "float", 3.0, "irradiance at normal incidence (directional) or intensity (point, per sr)",
           lo=1e-4, hi=1e6, scale="log", uniform="uLightIntensity"),
     Param("light.color", "rgb", (1.0, 1.0, 1.0), "light colour (linear)", lo=0.0, hi=1.0, uniform="uLightColor"),
+    Param("light.shadows", "bool", False,
+          "shadows from the glint light (a filtered shadow map): no glint and no direct light where it is blocked"),
+    Param("light.shadow_resolution", "int", 2048, "the shadow map's width and height in texels",
+          lo=256, hi=8192, scale="log", unit="texels"),
+    Param("environment.map", "file", "none",
+          "light around the glints: 'none', 'sky' (an analytic daylight sky whose sun is the light's direction) "
+          "or an equirectangular .hdr/.exr image; lights the smooth part of the material and the background",
+          choices=("none", "sky")),
+    Param("environment.intensity", "float", 1.0,
+          "multiplies the environment's radiance ('sky': its irradiance on a level surface, light.intensity's units)",
+          lo=0.0, hi=1e4, scale="log", uniform="uEnvIntensity"),
+    Param("environment.rotation", "float", 0.0, "turns the environment about the world's up axis (+z)",
+          lo=-360.0, hi=360.0, unit="degrees"),
+    Param("environment.background", "bool", True, "show the environment behind the scene (else a dark grey)"),
     Param("probe.extent", "float", 1.0, "probe: texture-space width (in u) that the image width covers",
           lo=1e-7, hi=1e7, scale="log", unit="uv units"),
     Param("probe.tilt", "float", 0.0, "probe: plane turned about u; footprint anisotropy 1/cos(tilt)",

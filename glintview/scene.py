@@ -96,6 +96,7 @@ TABLES: dict[str, str] = {
     "camera": "`default`, the preset used when none is named, and one [camera.NAME] table per preset",
     "light": "the light (keys: the light.* parameters)",
     "material": "the material (keys: the material.* parameters); [material.METHOD] holds a method's own switches",
+    "environment": "the light around the glints: a sky or an image (keys: the environment.* parameters)",
     "render": "image size and what is written (keys: size and the render.* parameters)",
     "animation": "the scene's default animation for `glintview animate` (glintview/animate/table.py; below)",
 }
@@ -219,11 +220,12 @@ def parse(data: dict, registry: Registry, where: str, path: Path | None = None) 
 
     # Parameters: every remaining leaf must be a declared parameter.
     values: dict[str, object] = {}
-    for table in ("light", "material", "render", "probe"):
+    for table in ("light", "material", "render", "probe", "environment"):
         for key, value in _leaves(_table(data, table, where), table):
             if key == "render.size":
                 continue
-            values[key] = registry.get(key, where).parse(value, where)
+            p = registry.get(key, where)
+            values[key] = resolve_file(p, p.parse(value, where), path)
     merged = registry.defaults().replace(values)
     check_constraints(merged, where)
 
@@ -246,6 +248,14 @@ def parse(data: dict, registry: Registry, where: str, path: Path | None = None) 
     elif not cameras:
         raise BadInput(f"{where}: camera: a scene needs at least one [camera.NAME] table")
     return scene
+
+
+def resolve_file(p, value, scene_path: Path | None):
+    """A ``file`` parameter's path made absolute: a scene file's relative paths are relative to its folder."""
+    if p.kind != "file" or not value or value in p.choices:
+        return value
+    base = scene_path.parent if scene_path is not None else Path.cwd()
+    return str((base / value).absolute()) if not os.path.isabs(value) else value
 
 
 def _with_probe(scene: Scene) -> Scene:
@@ -362,8 +372,11 @@ def parse_size(text: str, where: str = "--size") -> tuple[int, int]:
 
 # ---------------------------------------------------------------- writing
 
-def dumps(scene: Scene, registry: Registry) -> str:
-    """The scene as TOML text that :func:`parse` reads back to the same values."""
+def dumps(scene: Scene, registry: Registry, base: Path | None = None) -> str:
+    """The scene as TOML text that :func:`parse` reads back to the same values.
+
+    ``base``: the folder the text will be saved in; file parameters are written relative to it.
+    """
     out = [f"[scene]\nname = {_toml(scene.name)}\ndescription = {_toml(scene.description)}\n"]
     if not scene.is_probe:
         out.append(f"[geometry]\ngenerator = {_toml(scene.generator)}\n")
@@ -386,7 +399,10 @@ def dumps(scene: Scene, registry: Registry) -> str:
         table, _, leaf = p.key.rpartition(".")
         if table == "probe" and not scene.is_probe:
             continue
-        tables.setdefault(table, []).append(f"{leaf} = {_toml(scene.values[p.key])}")
+        value = scene.values[p.key]
+        if p.kind == "file" and value and value not in p.choices and base is not None:
+            value = os.path.relpath(value, base)
+        tables.setdefault(table, []).append(f"{leaf} = {_toml(value)}")
     tables.setdefault("render", []).insert(0, f"size = {_toml(list(scene.size))}")
     for table, lines in tables.items():
         out.append(f"[{table}]\n" + "\n".join(lines) + "\n")
@@ -398,7 +414,7 @@ def save(scene: Scene, registry: Registry, path: str | os.PathLike) -> None:
     path = Path(path)
     if not path.parent.is_dir():
         raise BadInput(f"{path}: the folder {path.parent} does not exist")
-    atomic_write_bytes(path, dumps(scene, registry).encode("utf-8"))
+    atomic_write_bytes(path, dumps(scene, registry, path.absolute().parent).encode("utf-8"))
 
 
 def _toml(v) -> str:

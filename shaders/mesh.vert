@@ -8,6 +8,7 @@ in vec2 in_uv;
 
 uniform mat4 uViewProj;
 uniform vec2 uUvFrac;   // fractional part of the texture-coordinate offset
+uniform vec2 uUvScale;  // material.uv_scale: glint density and maps are per unit of scaled uv
 
 out vec3 vPosition;
 out vec3 vNormal;
@@ -20,6 +21,6 @@ void main() {
     vPosition = in_position;
     vNormal = in_normal;
     vTangent = in_tangent;
-    vUv = in_uv + uUvFrac;
+    vUv = in_uv * uUvScale + uUvFrac;
     gl_Position = uViewProj * vec4(in_position, 1.0);
 }

@@ -62,12 +62,12 @@ def test_positions_are_clamped_and_ints_rounded():
 
 def test_every_declared_parameter_has_a_widget_and_a_section(cat):
     for p in cat.registry:
-        assert sliders.widget(p) in ("slider", "field", "checkbox", "combo", "colour", "vector")
+        assert sliders.widget(p) in ("slider", "field", "checkbox", "combo", "colour", "vector", "path")
     reg = cat.registry
     for method in cat.methods:
         seen = set()
         for light in ("directional", "point"):
-            values = dict(reg.defaults()) | {"light.type": light}
+            values = dict(reg.defaults()) | {"light.type": light, "light.shadows": True, "environment.map": "sky"}
             for s in layout.sections(reg, method, True, values):
                 seen |= {p.key for p in s.params}
         expected = {p.key for p in reg if p.key.count(".") == 1 or p.key.startswith(f"material.{method}.")}

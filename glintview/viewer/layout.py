@@ -14,7 +14,8 @@ from dataclasses import dataclass
 
 from glintview.params import Param, Registry
 
-SECTION_TITLES = {"material": "Material", "light": "Light", "render": "View", "probe": "Probe"}
+SECTION_TITLES = {"material": "Material", "light": "Light", "environment": "Environment", "render": "View",
+                  "probe": "Probe"}
 
 
 @dataclass(frozen=True)
@@ -33,6 +34,10 @@ def _hidden(p: Param, values) -> bool:
         return kind != "point"
     if p.key in ("light.elevation", "light.azimuth"):
         return kind == "point"
+    if p.key == "light.shadow_resolution":
+        return not values.get("light.shadows", True)
+    if p.key.startswith("environment.") and p.key != "environment.map":
+        return values.get("environment.map", "sky") == "none"
     return False
 
 
@@ -48,7 +53,7 @@ def sections(registry: Registry, method: str, is_probe: bool, values=None) -> li
         if _hidden(p, values):
             continue
         groups.setdefault(table, []).append(p)
-    order = ["material", f"material.{method}", "light", "render", "probe"]
+    order = ["material", f"material.{method}", "light", "environment", "render", "probe"]
     keys = [k for k in order if k in groups] + [k for k in groups if k not in order]
     out = []
     for k in keys:

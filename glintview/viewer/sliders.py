@@ -29,6 +29,8 @@ def widget(p: Param) -> str:
         return "colour"
     if p.kind == "vec3":
         return "vector"
+    if p.kind == "file":
+        return "path"
     if p.lo is None or p.hi is None:
         return "field"
     if p.scale == "linear" and p.hi - p.lo > MAX_SLIDER_SPAN:

@@ -142,6 +142,13 @@ class ParamWidgets:
             self._after(p, p.key)
             if changed:
                 self.model.set(p.key, tuple(float(c) for c in v), side)
+        elif kind == "path":  # a file (a map, an environment image) or a keyword; Enter applies
+            self._label(p)
+            imgui.set_next_item_width(-1)
+            changed, text = imgui.input_text(f"##{p.key}", str(value), imgui.InputTextFlags_.enter_returns_true)
+            self._after(p, p.key)
+            if changed:
+                self.type_value(p, text.strip())
         else:  # a number field for ranges too wide for a slider
             self._label(p)
             imgui.set_next_item_width(-1)
