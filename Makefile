@@ -3,7 +3,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 READY := $(VENV)/.ready
 
-.PHONY: run test check bench chart docs scene-reference demo soak clean
+.PHONY: run test check bench chart docs scene-reference demo soak mutate clean
 
 run: $(READY) ; $(PY) -m glintview start
 test: $(READY) ; $(PY) -m pytest -q
@@ -24,6 +24,9 @@ demo: $(READY)
 # issue 14's long reliability runs (parameter fuzz, kills during writes, hot-reload and viewer soaks under Xvfb):
 # about 30 minutes on llvmpipe, 2 cores (SOAK_ARGS="--viewer-rounds 1200": 14); writes docs/reliability.md
 soak: $(READY) ; $(PY) -m glintview.soak -o docs/reliability.md $(SOAK_ARGS)
+# issue 14's mutation test: one-line mutants of the committed tree (HEAD) in a scratch copy, each against its tests;
+# the kill rate and every survivor into docs/reliability.md (its own section); minutes on 2 cores
+mutate: $(READY) ; $(PY) -m glintview.soak.mutate -o docs/reliability.md $(MUTATE_ARGS)
 clean: ; rm -rf $(VENV) out build dist
 
 $(READY): pyproject.toml

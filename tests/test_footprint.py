@@ -18,6 +18,7 @@ import pytest
 from conftest import render_fullscreen
 from glintview import ruler
 from glintview.programs import method_define
+from glintview.probe import view_image
 from glintview.renderer import parameter_uniforms
 
 HALF = (0.1, 0.05, 1.0)
@@ -85,3 +86,18 @@ def test_no_footprint_is_cut_short_by_the_cell_cap(ctx, session, changes, aspect
     f = measure(ctx, session, {**FAITHFUL, **changes}, 20.0, aspect, pixel=PIXEL / math.sqrt(aspect))
     assert abs(f.bias) < 4 * f.bias_se and abs(f.bias) < 0.02
     assert abs(f.contrast - 1.0) < 0.05, f.contrast
+
+
+@pytest.mark.parametrize("method", ["zk16", "fpp"])
+@pytest.mark.parametrize("tilt,limit", [(80.0, 16.0), (87.0, 16.0), (87.0, 4.0), (87.0, 64.0), (60.0, 1.5)])
+def test_the_anisotropy_view_is_held_at_the_limit(session, method, tilt, limit):
+    # The probe tilted about u: every footprint is a rectangle of aspect 1 / cos(tilt) (5.76 at 80
+    # degrees, 19.1 at 87). lib/footprint.glsl holds the short side to at least 1 / max_anisotropy of
+    # the long one, so the `anisotropy` view (major / minor) is min(1 / cos(tilt), max_anisotropy)
+    # exactly: a known answer, no sampling error (float32 derivatives: 1e-4 relative measured at most).
+    scene = session.load_scene("probe").with_values({
+        "material.method": method, "probe.tilt": tilt, "material.max_anisotropy": limit,
+        "material.density_randomization": 0.0})
+    a = view_image(session, scene, "anisotropy", 32)
+    want = min(1.0 / math.cos(math.radians(tilt)), limit)
+    assert np.allclose(a, want, rtol=1e-3), (float(a.min()), float(a.max()), want)

@@ -31,7 +31,7 @@ from conftest import save_failure_image
 from extremes import assert_finite_everywhere, extreme_configs
 from glintview import ruler, stability
 from glintview.autoswitch import resolve
-from glintview.probe import default_sweep, measure_point, ndf_ratio, repeat_shift
+from glintview.probe import default_sweep, measure_point, ndf_ratio, repeat_shift, view_image
 
 SIZE = 128
 
@@ -241,3 +241,16 @@ def test_no_nan_or_inf_in_any_view(session, probe):
         {"material.fpp.level_bias": 4.0, "material.fpp.cell_count": 256.0},
         {"material.fpp.cell_count": 1.0, "material.micro_roughness": 0.29},
     ]), "fpp")
+
+
+@pytest.mark.parametrize("alpha_g,alpha_l", [((0.42, 0.105), (0.1, 0.1)), ((0.2, 0.3), (0.15, 0.05))])
+def test_the_grid_stretch_is_alpha_mu_of_the_biscale_model(session, probe, alpha_g, alpha_l):
+    # as tests/test_zk16.py: head-on, the `anisotropy` view (the footprint's major / minor in grid units)
+    # is the stretch's max(alpha_mu) / min(alpha_mu), alpha_mu^2 = alpha_g^2 - alpha_l^2: a known answer
+    # (float32: 1e-5 relative). alpha_l is not proportional to alpha_g, so alpha_g^2 + alpha_l^2 would
+    # give 2.98 and 1.22 for 12.74 and 2.24.
+    scene = probe.with_values({"material.roughness": alpha_g, "material.micro_roughness": alpha_l,
+                               "material.max_anisotropy": 64.0})
+    a = view_image(session, scene, "anisotropy", 32)
+    mu = np.sqrt(np.square(alpha_g) - np.square(alpha_l))
+    assert np.allclose(a, mu.max() / mu.min(), rtol=1e-4), (float(a.min()), float(a.max()), mu.max() / mu.min())

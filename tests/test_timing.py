@@ -243,3 +243,34 @@ def test_device_index_from_the_environment_is_checked(monkeypatch):
     monkeypatch.setenv(context.DEVICE_ENV, "gpu0")
     with pytest.raises(BadInput, match="GLCONTEXT_DEVICE_INDEX=gpu0: expected an EGL device index"):
         context.device_request()
+
+
+class FakeClock:
+    """time.perf_counter for glintview.timing: returns the times given, in seconds, in turn."""
+
+    def __init__(self, *seconds):
+        self.seconds = list(seconds)
+
+    def perf_counter(self):
+        return self.seconds.pop(0)
+
+
+def test_the_wall_timer_records_milliseconds(monkeypatch):
+    # a known answer, no real time: the clock reads 10.0 s then 10.25 s around the pass, so the sample
+    # is 250 ms (seconds would record 0.25, microseconds 250000)
+    t = timing.WallTimer(no_flush_context())
+    frame(t, programs=("a",))  # the program's first frame is not counted
+    monkeypatch.setattr(timing, "time", FakeClock(10.0, 10.25))
+    frame(t, programs=("a",))
+    assert list(t.samples["shade"]) == [pytest.approx(250.0, rel=1e-12)]
+
+
+def test_the_gpu_timer_records_milliseconds():
+    # GL_TIME_ELAPSED is in nanoseconds: 2,500,000 ns is 2.5 ms
+    t, gl = gpu_timer()
+    frame(t)  # the first frame of the program is not counted
+    frame(t)
+    gl.results[gl.begun[0]] = 1
+    gl.results[gl.begun[1]] = 2_500_000
+    t.collect(wait=True)
+    assert list(t.samples["shade"]) == [pytest.approx(2.5, rel=1e-12)]

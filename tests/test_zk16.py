@@ -16,7 +16,7 @@ import pytest
 from conftest import save_failure_image
 from extremes import assert_finite_everywhere, extreme_configs
 from glintview import ruler
-from glintview.probe import measure_point, ndf_ratio
+from glintview.probe import measure_point, ndf_ratio, view_image
 
 CONFIGS = [
     # footprint area, half vector, alpha_l / alpha_g; tilt 0 and 60; uv offset 0 and 1e5
@@ -117,3 +117,24 @@ def test_ruler_of_exact_draws_is_sound():
     kappa = 3 + (1 - 6 * p * (1 - p)) / (n_mu * p * (1 - p))
     assert abs(f.contrast - 1) < 5 * math.sqrt((kappa - 1) / (4 * f.pixels))
     assert abs(f.zero_fraction_error) < 5 * math.sqrt(m.p_zero * (1 - m.p_zero) / f.pixels)
+
+
+# (alpha_g, alpha_l) with alpha_l not proportional to alpha_g: there the grid stretch depends on alpha_mu itself
+STRETCH_CASES = [((0.42, 0.105), (0.1, 0.1)), ((0.2, 0.3), (0.15, 0.05)), ((0.42, 0.105), (0.12, 0.03))]
+
+
+@pytest.mark.parametrize("alpha_g,alpha_l", STRETCH_CASES)
+def test_the_grid_stretch_is_alpha_mu_of_the_biscale_model(session, probe, alpha_g, alpha_l):
+    # The grid is stretched by alpha_mu / sqrt(alpha_mu.x alpha_mu.y), alpha_mu^2 = alpha_g^2 - alpha_l^2
+    # per axis (lib/biscale.glsl). Head-on, a pixel's footprint is a square of uv, so in grid units its
+    # anisotropy (the `anisotropy` view: major / minor after the stretch) is exactly
+    # max(alpha_mu) / min(alpha_mu): a known answer, no sampling error (float32: 1e-5 relative).
+    # The first two cases tell alpha_mu from sqrt(alpha_g^2 + alpha_l^2): 12.74 against 2.98, 2.24
+    # against 1.22; the third (alpha_l proportional to alpha_g) cannot, and shows the ratio alpha_g's.
+    scene = probe.with_values({"material.roughness": alpha_g, "material.micro_roughness": alpha_l,
+                               "material.max_anisotropy": 64.0})
+    a = view_image(session, scene, "anisotropy", 32)
+    mu = np.sqrt(np.square(alpha_g) - np.square(alpha_l))
+    assert np.allclose(a, mu.max() / mu.min(), rtol=1e-4), (float(a.min()), float(a.max()), mu.max() / mu.min())
+    off = view_image(session, scene.with_values({"material.zk16.aniso_glints": False}), "anisotropy", 32)
+    assert np.allclose(off, 1.0, rtol=1e-4)

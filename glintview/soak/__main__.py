@@ -24,8 +24,8 @@ from pathlib import Path
 from glintview.output import atomic_write_bytes
 
 NOT_BUILT = [
-    "the mutation harness (make mutate, 25 mutants) and tests that kill the four surviving mutants named in the issue",
-    "limits: a render larger than the device can allocate exits 1 with a clear error; the viewer survives a 1x1 window",
+    "limits: a render larger than the device can allocate exits 1 with a clear error (the viewer's window resized "
+    "to 1x1 and back is tested: tests/test_viewer_resize.py)",
     "in the corpus of bad input (tests/bad_input/, 73 cases, run by make test): bad meshes and maps (they come with "
     "the issue \"Look development on real assets\", not landed) and unreadable files (the tests run as root, "
     "where permissions do not stop a read; a folder given as the scene file stands in)",
@@ -144,6 +144,15 @@ def main(argv=None) -> int:
 
     ended = datetime.datetime.now(datetime.timezone.utc)
     text = report(command, started, ended, machine(), renderer, load0, load(), rows, details)
+    # make mutate's section (glintview/soak/mutate.py) is its own: kept as it is
+    from glintview.soak import mutate
+
+    try:
+        kept = mutate.kept_section(Path(args.output).read_text(encoding="utf-8"))
+    except OSError:
+        kept = None
+    if kept:
+        text = mutate.splice(text, kept)
     atomic_write_bytes(args.output, text.encode("utf-8"))
     print(f"soak: done in {(ended - started).total_seconds():.0f} s; {args.output}")
     for r in rows:
@@ -224,7 +233,7 @@ def report(command, started, ended, machine_line, renderer, load0, load1, rows, 
     out += ["", "In `make test`: tests/test_fuzz.py (300 sets, seed 14, and a planted bug the fuzz must catch "
             "and replay), tests/test_killwrite.py (a writer SIGKILLed at each step of the write and at random "
             "times; every writer goes through the atomic one), tests/test_soak_reload.py (about 50 saves), tests/test_soak_viewer.py (a short scripted viewer run), "
-            "tests/test_bad_input.py (the corpus of bad input, tests/bad_input/cases.toml).", ""]
+            "tests/test_bad_input.py (the corpus of bad input, tests/bad_input/cases.toml), tests/test_soak_mutate.py (the mutant list matches the code; the harness on a toy tree).", ""]
     return "\n".join(out)
 
 
