@@ -1,4 +1,5 @@
-"""The renderer: a depth pre-pass, the shading pass into an HDR float target, a tonemap pass.
+"""The renderer: a shadow map, a depth pre-pass, the shading pass into an HDR float target,
+the environment behind the scene, a tonemap pass.
 
 Each pass is a named unit bracketed by ``timer.section(name)``, so the
 timing harness and the viewer time them alike. The shading program of a
@@ -6,7 +7,10 @@ method is ``mesh.vert`` + ``shade.frag`` with the method's file included
 (define ``GLINT_METHOD``); programs come from the shader library, which
 reloads them when a file changes. The textures a method file declares
 (``@texture``, glintview/textures.py) are uploaded once per context and
-bound to texture units 1, 2, ... (unit 0 is the tonemap pass's input).
+bound to texture units 1, 2, ... (unit 0 is the tonemap pass's input); the
+material's maps to MAP_UNIT on, the shadow map to SHADOW_UNIT, the
+environment's textures to ENV_UNIT on. A pass a scene does not need (no
+shadows, no environment) is not drawn and has no row in the timings.
 """
 
 from __future__ import annotations
@@ -17,7 +21,7 @@ import math
 import moderngl
 import numpy as np
 
-from glintview import textures, views
+from glintview import maps, textures, views
 from glintview.errors import WorkFailed
 from glintview.camera import camera_state
 from glintview.glsl.library import ShaderLibrary
@@ -25,8 +29,49 @@ from glintview.params import light_of
 from glintview.programs import method_define
 from glintview.registry import Catalog
 from glintview.scene import Scene
+from glintview.shadows import shadow_camera
 
-PASSES = ("depth", "shade", "tonemap")
+PASSES = ("shadow", "depth", "shade", "background", "tonemap")
+MAP_UNIT, SHADOW_UNIT, ENV_UNIT = 5, 10, 11  # method textures: 1 to 4
+
+
+def _gpu_memory_free(ctx: moderngl.Context) -> int | None:
+    """Bytes the GL can still allocate, where it says: NVIDIA's and AMD's extensions; llvmpipe
+    allocates from system memory (MemAvailable); None when nothing says."""
+    extensions = ctx.extensions
+    try:
+        if "GL_NVX_gpu_memory_info" in extensions:
+            return int(ctx.info.get("GPU_MEMORY_INFO_CURRENT_AVAILABLE_VIDMEM_NVX", 0) or 0) * 1024 or None
+    except Exception:  # an extension a driver lists but does not answer: no figure
+        return None
+    renderer = ctx.info.get("GL_RENDERER", "")
+    if "llvmpipe" in renderer or "softpipe" in renderer:
+        try:
+            with open("/proc/meminfo") as f:
+                for line in f:
+                    if line.startswith("MemAvailable:"):
+                        return int(line.split()[1]) * 1024
+        except OSError:
+            return None
+    return None
+
+
+def target_bytes(size: tuple[int, int]) -> int:
+    """Memory of the frame's targets: the float HDR colour, 8-bit tonemapped colour, 32-bit depth."""
+    w, h = size
+    return w * h * (16 + 4 + 4)
+
+
+def feature_defines(values) -> dict:
+    """The defines of what a scene's shading needs beyond its method: maps, shadows, an environment."""
+    if values is None:
+        return {}
+    out = maps.defines(values)
+    if values.get("light.shadows"):
+        out["SHADOWS"] = 1
+    if values.get("environment.map", "none") != "none":
+        out["ENVIRONMENT"] = 1
+    return out
 
 
 class NullTimer:
@@ -88,6 +133,10 @@ class Renderer:
         self._vaos: dict[tuple, moderngl.VertexArray] = {}
         self._fullscreen: dict[int, moderngl.VertexArray] = {}
         self._textures: dict[tuple, moderngl.Texture] = {}
+        self.maps = maps.MapTextures(ctx)
+        self._shadow: tuple | None = None  # (resolution, depth texture, framebuffer)
+        self._environments: dict[tuple, object] = {}  # (spec, sun direction) -> EnvironmentTextures
+        self.memory_free = _gpu_memory_free  # a function of the context (tests replace it)
         self.hdr = self.ldr = self.depth = self.hdr_fbo = self.ldr_fbo = None
 
     # ------------------------------------------------------------ resources
@@ -95,17 +144,40 @@ class Renderer:
         if size == self.size:
             return
         self._release_targets()
+        self.size = None
+        w, h = size
+        largest = int(self.ctx.info.get("GL_MAX_TEXTURE_SIZE", 0) or 0)
+        if largest and max(w, h) > largest:
+            raise WorkFailed(f"a {w}x{h} image is larger than this GL's largest texture ({largest} a side): "
+                             f"render it smaller (--size)")
+        need, free = target_bytes(size), self.memory_free(self.ctx)
+        if free is not None and need > free:
+            raise WorkFailed(f"a {w}x{h} image needs {need / 2**30:.1f} GiB of render targets and this GL has "
+                             f"{free / 2**30:.1f} GiB free: render it smaller (--size)")
+        try:
+            self.hdr = self.ctx.texture(size, 4, dtype="f4")
+            self.hdr.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            self.depth = self.ctx.depth_renderbuffer(size)
+            self.hdr_fbo = self.ctx.framebuffer([self.hdr], self.depth)
+            self.ldr = self.ctx.texture(size, 4, dtype="f1")
+            self.ldr_fbo = self.ctx.framebuffer([self.ldr])
+            if self.ctx.error != "GL_NO_ERROR":
+                raise moderngl.Error(self.ctx.error)
+        except moderngl.Error as e:
+            self._release_targets()
+            raise WorkFailed(f"could not allocate the render targets of a {w}x{h} image ({e}): "
+                             f"render it smaller (--size)") from None
         self.size = size
-        self.hdr = self.ctx.texture(size, 4, dtype="f4")
-        self.hdr.filter = (moderngl.NEAREST, moderngl.NEAREST)
-        self.depth = self.ctx.depth_renderbuffer(size)
-        self.hdr_fbo = self.ctx.framebuffer([self.hdr], self.depth)
-        self.ldr = self.ctx.texture(size, 4, dtype="f1")
-        self.ldr_fbo = self.ctx.framebuffer([self.ldr])
 
     def shading_program(self, method: str, values=None):
-        """The shading program of ``method``, in the variant its define-switches in ``values`` select."""
-        return self.library.program("mesh.vert", "shade.frag", method_define(self.catalog, method, values))
+        """The shading program of ``method``, in the variant its define-switches in ``values`` select,
+        with the code of the maps, shadows and environment ``values`` ask for."""
+        return self.library.program("mesh.vert", "shade.frag",
+                                    method_define(self.catalog, method, values) | feature_defines(values))
+
+    def shadow_program(self):
+        # its own program (same files): the light's matrix stays set across frames
+        return self.library.program("mesh.vert", "depth.frag", {"SHADOW_PASS": 1})
 
     def depth_program(self):
         return self.library.program("mesh.vert", "depth.frag")
@@ -196,9 +268,30 @@ class Renderer:
         )
         return out
 
+    def _prepare_shadow(self, scene: Scene, gpu: _GpuMesh, shade):
+        """The shadow pass's program, target and VAO, with the shading program's uniforms pointed at it."""
+        v = scene.values
+        res = int(v["light.shadow_resolution"])
+        if self._shadow is None or self._shadow[0] != res:
+            self._release_shadow()
+            tex = self.ctx.depth_texture((res, res))
+            tex.compare_func = "<="  # sampler2DShadow: hardware comparison, bilinear between 4 results
+            tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
+            tex.repeat_x = tex.repeat_y = False
+            self._shadow = (res, tex, self.ctx.framebuffer(depth_attachment=tex))
+        _, tex, fbo = self._shadow
+        cam = shadow_camera(light_of(v), gpu.centre, gpu.radius, res)
+        handle = self.shadow_program()
+        set_uniforms(handle.program, {"uViewProj": cam.view_proj.tobytes()})
+        tex.use(location=SHADOW_UNIT)
+        set_uniforms(shade.program, {"uShadowMap": SHADOW_UNIT, "uLightViewProj": cam.view_proj.tobytes(),
+                                     "uShadowTexel": cam.texel, "uShadowInvSize": (1.0 / res, 1.0 / res)})
+        return handle, fbo, res, self._vao(handle, gpu)
+
     def render(self, scene: Scene, camera: str | None = None, size: tuple[int, int] | None = None) -> None:
         """Draw all passes; the results stay in ``self.hdr`` (float) and ``self.ldr`` (8-bit sRGB)."""
         size = size or scene.size
+        v = scene.values
         ctx = self.ctx
         # programs first: a shader that fails to build must not cost the last picture
         shade = self.shading_program(scene.values["material.method"], scene.values)
@@ -210,6 +303,8 @@ class Renderer:
         for handle in (shade, depth):
             set_uniforms(handle.program, uniforms)
         self.bind_method_textures(shade.program, scene.values["material.method"])
+        self.maps.bind(shade.program, v, MAP_UNIT)
+        shadow = self._prepare_shadow(scene, gpu, shade) if v["light.shadows"] else None
         view = views.by_name(scene.values["render.view"])
         set_uniforms(tonemap.program, {
             "uHdr": 0, "uView": views.index(view.name), "uExposure": scene.values["render.exposure"],
@@ -222,8 +317,18 @@ class Renderer:
         timer = self.timer
         begin = getattr(timer, "frame_begin", None)
         if begin is not None:  # the timer drops the first frame of a program: it includes compiling it
-            begin([(id(h), h.generation) for h in (depth, shade, tonemap)])
+            handles = (depth, shade, tonemap) + ((shadow[0],) if shadow is not None else ())
+            begin([(id(h), h.generation) for h in handles])
 
+        if shadow is not None:
+            _, shadow_fbo, res, shadow_vao = shadow
+            shadow_fbo.use()
+            ctx.viewport = (0, 0, res, res)
+            shadow_fbo.clear(depth=1.0)
+            ctx.enable(moderngl.DEPTH_TEST)
+            ctx.depth_func = "<"
+            with timer.section("shadow"):
+                shadow_vao.render(moderngl.TRIANGLES)
         self.hdr_fbo.use()
         ctx.viewport = (0, 0, *size)
         self.hdr_fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
@@ -270,8 +375,20 @@ class Renderer:
             if obj is not None:
                 obj.release()
 
+    def _release_shadow(self):
+        if self._shadow is not None:
+            self.ctx.detect_framebuffer(0).use()
+            self._shadow[2].release()
+            self._shadow[1].release()
+            self._shadow = None
+
     def release(self) -> None:
         self._release_targets()
+        self._release_shadow()
+        self.maps.release()
+        for env in self._environments.values():
+            env.release()
+        self._environments.clear()
         for _, vao in list(self._vaos.values()) + list(self._fullscreen.values()):
             vao.release()
         for gpu in self._meshes.values():

@@ -14,6 +14,7 @@ out vec3 vPosition;
 out vec3 vNormal;
 out vec3 vTangent;
 out vec2 vUv;
+out vec2 vMapUv;   // the mesh's own uv: where the maps are sampled (lib/maps.glsl)
 
 invariant gl_Position;
 
@@ -22,5 +23,6 @@ void main() {
     vNormal = in_normal;
     vTangent = in_tangent;
     vUv = in_uv * uUvScale + uUvFrac;
+    vMapUv = in_uv;
     gl_Position = uViewProj * vec4(in_position, 1.0);
 }

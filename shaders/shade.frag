@@ -5,12 +5,15 @@
 #include "lib/material.glsl"
 #include "lib/beckmann.glsl"
 #include "lib/glint_api.glsl"
+#include "lib/maps.glsl"
+#include "lib/shadow.glsl"
 #include GLINT_METHOD
 
 in vec3 vPosition;
 in vec3 vNormal;
 in vec3 vTangent;
 in vec2 vUv;
+in vec2 vMapUv;
 
 uniform ivec2 uUvTile;        // integer part of the texture-coordinate offset
 uniform vec3 uCameraPos;
@@ -26,7 +29,8 @@ uniform int uView;            // glintview/views.py: 0 beauty, 1 ndf-ratio, 2 le
 out vec4 fragColor;
 
 void main() {
-    // derivatives first, in uniform control flow
+    // derivatives and map lookups first, in uniform control flow
+    MaterialSample mat = material_at(vMapUv);
     vec2 duvdx = dFdx(vUv);
     vec2 duvdy = dFdy(vUv);
     vec3 dpdx = dFdx(vPosition);
@@ -66,23 +70,28 @@ void main() {
     ng = ng_len2 > 0.0 ? ng * inversesqrt(ng_len2) : n;
     ng = dot(ng, wo_world) < 0.0 ? -ng : ng;
     float diffuse_cos = wi.z > 0.0 ? wi.z : max(dot(ng, wi_world), 0.0);
+    // the light's visibility (lib/shadow.glsl; 1 without light.shadows):
+    // direct light and glints alike, so no glint sparkles in a shadow
+    float visible = shadow_visibility(vPosition, ng, wi_world);
+    radiance *= visible;
     GlintResult r = glint_result(0.0);
-    if (wm.z > 0.0 && (lit || uView != 0)) {
-        r = glint_ndf(GlintInput(vUv, uUvTile, duvdx, duvdy, wo, wi, wm));
+    if (wm.z > 0.0 && ((lit && visible > 0.0) || uView != 0)) {
+        r = glint_ndf(GlintInput(vUv, uUvTile, duvdx, duvdy, wo, wi, wm, mat.alpha_g, mat.alpha_l, mat.density));
     }
 
     float value;
     if (uView == 0) {
-        vec3 color = uDiffuse * INV_PI * radiance * diffuse_cos;
-        if (lit) {
-            vec3 F = fresnel_schlick(uF0, dot(wo, wm));
-            float G = smith_G2(wo, wi, uRoughness);
-            color += F * (G * r.D / (4.0 * wo.z * wi.z)) * radiance * wi.z;
+        vec3 color = mat.diffuse * INV_PI * radiance * diffuse_cos;
+        if (lit && visible > 0.0) {
+            vec3 F = fresnel_schlick(mat.f0, dot(wo, wm));
+            float G = smith_G2(wo, wi, mat.alpha_g);
+            // mat.coverage: the density map's weight (lib/maps.glsl)
+            color += F * (G * r.D * mat.coverage / (4.0 * wo.z * wi.z)) * radiance * wi.z;
         }
         fragColor = vec4(color, 1.0);
         return;
     } else if (uView == 1) {
-        float dg = beckmann_D(wm, uRoughness);
+        float dg = beckmann_D(wm, mat.alpha_g);
         value = dg > 0.0 ? r.D / dg : 1.0;
     } else if (uView == 2) {
         value = r.level;

@@ -92,6 +92,9 @@ float ch_hash(uint n) {
     return float(n & 0x7fffffffu) / float(0x7fffffff);
 }
 
+// N_mu of the pixel being shaded (g.density: the material's, times its map), set by glint_ndf
+float ch_density;
+
 // Alg. 3: the P22 of one cell of Chermain level l (cells of 2^(l - 15) uv),
 // index `cell` (level-l integer coordinates). Also returns the distribution
 // level chosen (dist_level: -1 empty cell, CH_NLEVELS smooth) for the tests.
@@ -102,7 +105,7 @@ float ch_cell_p22(vec2 slope, int l, uvec2 cell, vec2 alpha, out float dist_leve
         dist_level = -1.0;
         return 0.0;
     }
-    float log2n = 2.0 * float(l - (CH_NLEVELS - 1)) + log2(uDensity);
+    float log2n = 2.0 * float(l - (CH_NLEVELS - 1)) + log2(ch_density);
     float ld = 0.5 * log2n;
     float u = clamp(ch_hash(seed * 2171u), 1e-7, 1.0 - 1e-7);
     ld += p_density_randomisation * normal_quantile(u);
@@ -178,7 +181,8 @@ float ch_level(int l, Footprint f, vec2 slope, vec2 d0, vec2 d1, vec2 alpha, ino
 }
 
 GlintResult glint_ndf(GlintInput g) {
-    vec2 alpha = uRoughness;
+    ch_density = g.density;
+    vec2 alpha = g.alpha_g;
     vec3 wh = g.wm;
     vec2 slope = -wh.xy / max(wh.z, 1e-6);
     vec2 d0 = g.duvdx;
@@ -215,7 +219,7 @@ GlintResult glint_ndf(GlintInput g) {
     c2 *= c2;
     r.D = wh.z > 0.0 ? p22 / (c2 * c2) : 0.0;
     r.level = lod - float(CH_NLEVELS - 1);   // log2 of the cell size in uv
-    r.expected = uDensity * abs(g.duvdx.x * g.duvdy.y - g.duvdx.y * g.duvdy.x) * biscale(g.wm).p;
+    r.expected = g.density * abs(g.duvdx.x * g.duvdy.y - g.duvdx.y * g.duvdy.x) * biscale(g).p;
     r.anisotropy = minor > 0.0 ? major / minor : 1.0;
     return r;
 }

@@ -205,6 +205,9 @@ DlGrids dl_grids(vec2 duvdx, vec2 duvdy, float screen_scale) {
     return G;
 }
 
+// N_mu of the pixel being shaded (g.density: the material's, times its map), set by glint_ndf
+float dl_density;
+
 // Step 6 for one vertex's four slope corners: the count over n.
 float dl_vertex(vec3 rnd, vec2 slope, float inv_rough, float area, float p, float weight) {
     ivec2 size = textureSize(t_noise, 0);
@@ -215,7 +218,7 @@ float dl_vertex(vec3 rnd, vec2 slope, float inv_rough, float area, float p, floa
     vec4 randB = (vec4(cellbits >> 16u) + 0.5) / 65536.0;
     vec4 randG = (vec4(cellbits & 0xFFFFu) - 32768.0) / 4096.0;
 
-    float logd = log(max(uDensity, 1e-30));
+    float logd = log(max(dl_density, 1e-30));
     float ld = clamp(logd + uDensityRandomization * normal_quantile(clamp(rnd.x, 1e-7, 1.0 - 1e-7)), 0.0, 50.0);
     float n = max(area * exp(ld), 1e-30);
     float nb = n * weight;
@@ -263,8 +266,9 @@ float dl_grid(dvec2 uv, float theta_deg, float lod, float ratio, vec2 slope, flo
 }
 
 GlintResult glint_ndf(GlintInput g) {
-    vec2 alpha = uRoughness;
-    float rough = sqrt(uMicroRoughness.x * uMicroRoughness.y);
+    dl_density = g.density;
+    vec2 alpha = g.alpha_g;
+    float rough = sqrt(g.alpha_l.x * g.alpha_l.y);
     float d_max = beckmann_D(vec3(0.0, 0.0, 1.0), alpha);
     float target = beckmann_D(g.wm, alpha);
     float p = clamp(rough * target / d_max, 0.0, 1.0);
@@ -282,7 +286,7 @@ GlintResult glint_ndf(GlintInput g) {
     r.D = (D >= 0.0 && D <= 3.0e38) ? D : 0.0;   // the code's SanitizePositiveFinite
     r.level = G.lod;
     r.cells = 12.0;   // three vertices on each of four grids, one noise fetch each
-    r.expected = uDensity * abs(g.duvdx.x * g.duvdy.y - g.duvdx.y * g.duvdy.x) * biscale(g.wm).p;
+    r.expected = g.density * abs(g.duvdx.x * g.duvdy.y - g.duvdx.y * g.duvdy.x) * biscale(g).p;
     r.anisotropy = G.ratio;
     return r;
 }

@@ -182,13 +182,13 @@ struct FppSum {
 
 // One level: cells of side 2^L grid units; this level counts the share
 // `share` of every cell's microdetails.
-FppSum fpp_level(Footprint f, int L, float lambda, Biscale b, vec2 q, vec2 hv_cell, float share, float most) {
+FppSum fpp_level(Footprint f, int L, float lambda, float rho, Biscale b, vec2 q, vec2 hv_cell, float share, float most) {
     FppSum s = FppSum(0.0, 0.0, 0.0);
     CellWalk walk = cell_walk(f, L);   // lib/footprint.glsl, the raster zk16 walks too
     float a = walk.a, h = walk.h, r = walk.r;
     vec2 e1 = walk.e1, e2 = walk.e2, cc = walk.cc;
     bool swap = walk.swap;
-    float n_cell = exp2(2.0 * (float(L) + lambda));   // microdetails of one cell (see glint_ndf)
+    float n_cell = exp2(2.0 * (float(L) + lambda)) * rho;   // microdetails of one cell (see glint_ndf)
     int visited = 0;
     for (int ix = walk.x0; ix <= walk.x1 && visited < FPP_MAX_CELLS_PER_LEVEL; ++ix) {
         int y0, y1;
@@ -283,7 +283,13 @@ FppSum fpp_level(Footprint f, int L, float lambda, Biscale b, vec2 q, vec2 hv_ce
 }
 
 GlintResult glint_ndf(GlintInput g) {
-    Biscale b = biscale(g.wm);
+    // The grid (its scale, stretch and level) is the material's, from its
+    // own values, so that maps never move it; the pixel's (mapped) values
+    // set only what is drawn on it: P_g, the half-vector cells, and the
+    // density as a factor rho on every cell's population.
+    Biscale b = biscale(g);
+    Biscale b0 = biscale(g.wm, uRoughness, uMicroRoughness);
+    float rho = g.density / max(uDensity, 1e-30);
     // Grid space: texture space stretched by the meso anisotropy (area-
     // preserving) and scaled by sigma in [1, 2), so that a cell of level L
     // (side 2^L grid units) holds exactly 4^(L + Lambda) microdetails, with
@@ -291,14 +297,14 @@ GlintResult glint_ndf(GlintInput g) {
     // microdetails fill a 2^(L + Lambda) square layout slot for slot.
     float lambda = ceil(0.5 * log2(max(uDensity, 1e-30)));
     float sigma = exp2(lambda - 0.5 * log2(max(uDensity, 1e-30)));
-    vec2 stretch = p_aniso_glints ? b.alpha_mu / sqrt(b.alpha_mu.x * b.alpha_mu.y) : vec2(1.0);
+    vec2 stretch = p_aniso_glints ? b0.alpha_mu / sqrt(b0.alpha_mu.x * b0.alpha_mu.y) : vec2(1.0);
     Footprint f = footprint(g.uv, g.uvTile, g.duvdx, g.duvdy, stretch * sigma, uMaxAnisotropy);
     // The material's grid: cells of level C hold about cell_count reflecting
     // microdetails where P_g peaks (the normal half vector). Every pixel,
     // near or far, counts on it, so every pixel sees the same microdetails.
     // level_bias moves the grid (between two levels, both count, with shares
     // 1 - t and t): the cost changes, the statistics do not.
-    float p_peak = (b.alpha_l.x * b.alpha_l.y) / (b.alpha_g.x * b.alpha_g.y);
+    float p_peak = (b0.alpha_l.x * b0.alpha_l.y) / (b0.alpha_g.x * b0.alpha_g.y);
     float C = floor(0.5 * log2(p_cell_count / p_peak) + 0.5) - lambda + p_level_bias;
     // Far: a footprint wider than FPP_FAR_CELLS of those cells (N P_g in the
     // thousands) counts on coarser cells, the level rising continuously with
@@ -323,14 +329,14 @@ GlintResult glint_ndf(GlintInput g) {
     for (int i = 0; i < 2; ++i) {
         float share = i == 0 ? 1.0 - t : t;
         if (share < 0.0001) continue;
-        FppSum l = fpp_level(f, int(L0) + i, lambda, b, q, hv_cell, share > 0.9999 ? 1.0 : share, most);
+        FppSum l = fpp_level(f, int(L0) + i, lambda, rho, b, q, hv_cell, share > 0.9999 ? 1.0 : share, most);
         sum.k += l.k;
         sum.cells += l.cells;
         sum.points += l.points;
     }
     // the population counted is the footprint's, N = N_mu A (A in uv units:
     // the grid area times sigma^2); the shares add to 1
-    float n = exp2(2.0 * lambda) * f.area;
+    float n = exp2(2.0 * lambda) * f.area * rho;
     GlintResult r;
     r.D = n > 0.0 ? sum.k / n * b.peak : b.p * b.peak;   // (K / N) D_l(0)
     r.level = lod;

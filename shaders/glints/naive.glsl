@@ -12,9 +12,9 @@
 #include "lib/footprint.glsl"
 
 GlintResult glint_ndf(GlintInput g) {
-    Biscale b = biscale(g.wm);
+    Biscale b = biscale(g);
     Footprint f = footprint(g.uv, g.uvTile, g.duvdx, g.duvdy, vec2(1.0), uMaxAnisotropy);
-    float n = uDensity * f.area;
+    float n = g.density * f.area;
     // the seed is the footprint itself: its position's bits and its size
     uvec4 rnd = pcg4d(uvec4(floatBitsToUint(f.frac.x) ^ uint(f.base.x), floatBitsToUint(f.frac.y) ^ uint(f.base.y),
                             floatBitsToUint(f.area), 0x5EEDu));

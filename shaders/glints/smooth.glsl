@@ -4,5 +4,5 @@
 #include "lib/beckmann.glsl"
 
 GlintResult glint_ndf(GlintInput g) {
-    return glint_result(beckmann_D(g.wm, uRoughness));
+    return glint_result(beckmann_D(g.wm, g.alpha_g));
 }

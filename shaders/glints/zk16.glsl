@@ -82,7 +82,7 @@ struct LevelSum {
 
 // share: the fraction of the footprint's microdetails this level counts
 // (1 except in the split blend).
-LevelSum zk16_level(Footprint f, int L, Biscale b, vec2 q, vec2 hv_cell, float share) {
+LevelSum zk16_level(Footprint f, int L, Biscale b, float density, vec2 q, vec2 hv_cell, float share) {
     LevelSum s = LevelSum(0.0, 0.0, 0.0, 0.0);
     float cs = exp2(float(L));
     CellWalk walk = cell_walk(f, L);   // lib/footprint.glsl
@@ -92,7 +92,7 @@ LevelSum zk16_level(Footprint f, int L, Biscale b, vec2 q, vec2 hv_cell, float s
     // a cell is treated as a square of half-width r in the rectangle's frame:
     // exact coverage when the footprint is axis-aligned
     float inv_cell_area = 1.0 / (4.0 * r * r);
-    float cell_n = uDensity * cs * cs * share;   // stretch preserves area: cs^2 of uv
+    float cell_n = density * cs * cs * share;   // stretch preserves area: cs^2 of uv
     int visited = 0;
     bool capped = false;
     for (int ix = walk.x0; ix <= walk.x1 && !capped; ++ix) {
@@ -179,13 +179,13 @@ LevelSum zk16_level(Footprint f, int L, Biscale b, vec2 q, vec2 hv_cell, float s
         // points are counted against the exact rectangle, so the population
         // they are drawn from is the rectangle's: N_mu A share (a fixed
         // denominator; the cells' approximate coverages only guide the walk)
-        s.n = uDensity * f.area * share;
+        s.n = density * f.area * share;
     }
     return s;
 }
 
 GlintResult glint_ndf(GlintInput g) {
-    Biscale b = biscale(g.wm);
+    Biscale b = biscale(g);
     // Heitz: anisotropic roughness equals a stretched isotropic surface, so
     // the grid is stretched (area-preserving) along the rougher meso axis
     vec2 stretch = p_aniso_glints ? b.alpha_mu / sqrt(b.alpha_mu.x * b.alpha_mu.y) : vec2(1.0);
@@ -214,8 +214,8 @@ GlintResult glint_ndf(GlintInput g) {
     bool split = p_level_blend == 1;
     LevelSum s0 = LevelSum(0.0, 0.0, 0.0, 0.0);
     LevelSum s1 = LevelSum(0.0, 0.0, 0.0, 0.0);
-    if (t < 0.9999) s0 = zk16_level(f, int(L0), b, q, hv_cell, split ? 1.0 - t : 1.0);
-    if (t > 0.0001) s1 = zk16_level(f, int(L0) + 1, b, q, hv_cell, split ? t : 1.0);
+    if (t < 0.9999) s0 = zk16_level(f, int(L0), b, g.density, q, hv_cell, split ? 1.0 - t : 1.0);
+    if (t > 0.0001) s1 = zk16_level(f, int(L0) + 1, b, g.density, q, hv_cell, split ? t : 1.0);
     float frac;
     if (split) {
         float n = s0.n + s1.n;
@@ -231,7 +231,7 @@ GlintResult glint_ndf(GlintInput g) {
     r.level = lod;
     r.cells = cells;
     r.points = s0.points + s1.points;
-    r.expected = uDensity * f.area * b.p;
+    r.expected = g.density * f.area * b.p;
     r.anisotropy = f.major / f.minor;
     return r;
 }

@@ -11,6 +11,7 @@
 #include "lib/common.glsl"
 #include "lib/material.glsl"
 #include "lib/beckmann.glsl"
+#include "lib/glint_api.glsl"
 
 struct Biscale {
     vec2 alpha_g;
@@ -20,12 +21,12 @@ struct Biscale {
     float peak;     // D_l(0) at wm: P22(0; alpha_l) / cos^4(theta_m)
 };
 
-Biscale biscale(vec3 wm) {
+Biscale biscale(vec3 wm, vec2 alpha_g, vec2 alpha_l) {
     Biscale b;
-    b.alpha_g = uRoughness;
-    // The host rejects alpha_l >= alpha_g; the clamp only keeps a shader
-    // being edited by hand finite.
-    b.alpha_l = min(uMicroRoughness, uRoughness * 0.999);
+    b.alpha_g = alpha_g;
+    // The host rejects alpha_l >= alpha_g (and lib/maps.glsl keeps a mapped
+    // one below); the clamp only keeps a shader being edited by hand finite.
+    b.alpha_l = min(alpha_l, alpha_g * 0.999);
     b.alpha_mu = sqrt(max(b.alpha_g * b.alpha_g - b.alpha_l * b.alpha_l, vec2(1e-12)));
     float c2 = max(wm.z, 1e-6);
     c2 *= c2;
@@ -33,4 +34,9 @@ Biscale biscale(vec3 wm) {
     vec2 r = (-wm.xy / max(wm.z, 1e-6)) / b.alpha_g;
     b.p = wm.z > 0.0 ? (b.alpha_l.x * b.alpha_l.y) / (b.alpha_g.x * b.alpha_g.y) * exp(-dot(r, r)) : 0.0;
     return b;
+}
+
+// The model at a pixel: its half vector and its (mapped) roughnesses.
+Biscale biscale(GlintInput g) {
+    return biscale(g.wm, g.alpha_g, g.alpha_l);
 }

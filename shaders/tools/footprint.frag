@@ -24,6 +24,6 @@ void main() {
     vec2 dy = R * vec2(0.0, uPixel * uAspect);
     vec2 uv = gl_FragCoord.x * dx + gl_FragCoord.y * dy;
     vec3 wm = normalize(uHalf);
-    GlintResult r = glint_ndf(GlintInput(uv, uTile, dx, dy, vec3(0.0, 0.0, 1.0), vec3(0.0, 0.0, 1.0), wm));
+    GlintResult r = glint_ndf(glint_input(uv, uTile, dx, dy, vec3(0.0, 0.0, 1.0), vec3(0.0, 0.0, 1.0), wm));
     fragColor = vec4(r.D / beckmann_D(wm, uRoughness), r.cells, r.expected, 1.0);
 }
