@@ -37,7 +37,7 @@ from pathlib import Path
 REPORT_EVERY = 40  # saves between reports, at most (the viewer keeps its last 50 reload events)
 SPECIAL_EVERY = 25  # cycles between a delete/restore and an include cycle
 SHADER, INCLUDE, OTHER = "glints/smooth.glsl", "lib/beckmann.glsl", "lib/material.glsl"
-ANCHOR = "beckmann_D(g.wm, uRoughness)"
+ANCHOR = "beckmann_D(g.wm, g.alpha_g)"
 BROKEN = "\nthis line is not glsl;\n"
 
 
