@@ -57,7 +57,7 @@ def texels(spec: MapSpec, path: str) -> np.ndarray:
     from glintview import images  # Pillow and OpenEXR load only when a scene has a map
 
     where = spec.key
-    img = images.read_image(path, where, color=spec.color)
+    img = images.read_image(path, where, color=spec.color, nonnegative=True)
     if spec.color:
         img = img[..., :3] if img.shape[2] >= 3 else np.repeat(img[..., :1], 3, axis=2)
     elif spec.channels == 1:

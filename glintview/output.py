@@ -11,7 +11,7 @@ import numpy as np
 
 from glintview.errors import BadInput
 
-IMAGE_SUFFIXES = (".png", ".npy")
+IMAGE_SUFFIXES = (".png", ".npy", ".exr")
 
 
 def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> Path:
@@ -156,3 +156,39 @@ def write_npy(path, array: np.ndarray) -> Path:
     buf = io.BytesIO()
     np.save(buf, np.ascontiguousarray(array, dtype=np.float32))
     return atomic_write_bytes(path, buf.getvalue())
+
+
+def exr_bytes(channels: dict[str, np.ndarray]) -> bytes:
+    """An OpenEXR file (ZIP-compressed scanlines) of float32 ``channels`` (name -> (H, W), top row first).
+
+    OpenEXR writes to a file name only, so the file is made in a private
+    temporary folder and its bytes returned: the caller writes them
+    atomically where the user asked.
+    """
+    import OpenEXR
+
+    header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}
+    data = {name: np.ascontiguousarray(a, dtype=np.float32) for name, a in channels.items()}
+    with tempfile.TemporaryDirectory(prefix="glintview-exr-") as tmp:
+        target = os.path.join(tmp, "image.exr")
+        with OpenEXR.File(header, data) as f:
+            f.write(target)
+        with open(target, "rb") as f:
+            return f.read()
+
+
+def write_exr(path, channels: dict[str, np.ndarray]) -> Path:
+    return atomic_write_bytes(path, exr_bytes(channels))
+
+
+def view_channels(view: str, hdr: np.ndarray) -> dict[str, np.ndarray]:
+    """The EXR channels of a render: the beauty view's linear R, G, B and A (1 where a surface was
+    shaded, 0 on the background); a measurement view's value as one float32 channel named after
+    the view, with ``lit`` (1 where the beauty view shades the pixel) and, for the cells view,
+    ``points`` (the shading pass's G and B: shaders/shade.frag)."""
+    if view == "beauty":
+        return {"R": hdr[..., 0], "G": hdr[..., 1], "B": hdr[..., 2], "A": (hdr[..., 3] > 0).astype(np.float32)}
+    out = {view: hdr[..., 0], "lit": hdr[..., 1]}
+    if view == "cells":
+        out["points"] = hdr[..., 2]
+    return out
