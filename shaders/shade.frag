@@ -88,7 +88,10 @@ void main() {
             // mat.coverage: the density map's weight (lib/maps.glsl)
             color += F * (G * r.D * mat.coverage / (4.0 * wo.z * wi.z)) * radiance * wi.z;
         }
-        fragColor = vec4(color, 1.0);
+        // A: the pixel's footprint in (scaled) texture space, |duv/dx x duv/dy|
+        // in uv units^2 (never 0 on a surface: 0 marks the background), from
+        // which the viewer shows texels and microdetails per pixel
+        fragColor = vec4(color, max(abs(duvdx.x * duvdy.y - duvdx.y * duvdy.x), 1e-37));
         return;
     } else if (uView == 1) {
         float dg = beckmann_D(wm, mat.alpha_g);

@@ -51,7 +51,9 @@ def test_smooth_brdf_matches_cook_torrance(session, changes):
     img = session.renderer.read_hdr()
     expected = cook_torrance(scene.values)
     assert np.allclose(img[..., :3], expected, rtol=2e-5, atol=1e-7), (img[32, 32, :3], expected)
-    assert np.all(img[..., 3] == 1.0)
+    # A: the footprint in uv units^2 (shade.frag): extent / 64 along u, extent / (64 cos tilt) along v
+    e, t = scene.values["probe.extent"], math.radians(scene.values["probe.tilt"])
+    assert np.allclose(img[..., 3], e * e / (64 * 64 * math.cos(t)), rtol=1e-3)
 
 
 @pytest.mark.parametrize("changes", CASES)
