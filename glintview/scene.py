@@ -4,11 +4,16 @@ Layout (every table optional but ``geometry``, or ``probe`` instead of it)::
 
     [scene]     name, description
     [geometry]  generator = "terrain", args = { ... }        (glintview.geometry)
+                or file = "model.glb", up = "y"              (a mesh file)
     [probe]     extent, tilt, uv_offset                      (docs/accuracy.md section 2)
     [camera]    default = "isotropic"
     [camera.NAME]  position, target, up, fov | ortho = true, height
     [light] [material] [material.METHOD] [render]            (glintview.params)
     [render]    size = [W, H], exposure, view
+
+A mesh file (.obj, .gltf, .glb, .ply) given where a scene is expected
+becomes a scene of its own (:func:`mesh_file_scene`): the default glint
+material on a grey body, a sky and shadows, and cameras that frame it.
 
 Every key is checked: an unknown key, a wrong type or a value out of range
 is an error naming the file and the dotted key, so a typo never passes.
@@ -57,6 +62,8 @@ class Scene:
     is_probe: bool = False
     registry: Registry | None = field(default=None, compare=False, repr=False)
     animation: object = None  # the [animation] table: a glintview.animate.table.Animation, or None
+    file: str | None = None  # [geometry] file: an absolute path to a mesh file (then generator is "")
+    up: str | None = None  # [geometry] up of the mesh file: "y", "z", or None for the format's default
 
     def with_values(self, changes: Mapping[str, object], where: str | None = None) -> "Scene":
         """A copy with parameters changed; values are validated and normalised by their declaration.
@@ -82,6 +89,8 @@ class Scene:
         return self.cameras[name]
 
     def mesh(self):
+        if self.file is not None:
+            return geometry.load_file(self.file, self.up)
         return geometry.build(self.generator, dict(self.args))
 
 
@@ -90,7 +99,7 @@ class Scene:
 # method files). It validates scene files and is docs/scene-reference.md's source.
 TABLES: dict[str, str] = {
     "scene": "name and description of the scene (optional)",
-    "geometry": "the mesh: a named procedural generator and its arguments (a mesh scene needs it)",
+    "geometry": "the mesh: a named procedural generator and its arguments, or a mesh file (a mesh scene needs it)",
     "probe": "instead of [geometry]: the static probe plane of docs/accuracy.md section 2, with its own "
              "orthographic camera (keys: the probe.* parameters)",
     "camera": "`default`, the preset used when none is named, and one [camera.NAME] table per preset",
@@ -108,6 +117,11 @@ GEOMETRY_KEYS: dict[str, str] = {
     "generator": "the name of a generator (below)",
     "args": "an inline table of the generator's arguments, e.g. { size = 20.0, resolution = 126 }; "
             "an argument left out takes its default",
+    "file": "instead of a generator: a mesh file, .obj, .gltf, .glb or .ply (a path relative to the scene "
+            "file's folder); its geometry, normals and first texture coordinates are used, not its materials. "
+            "Without [camera.NAME] tables the scene gets the cameras `isotropic` and `grazing` that frame the mesh",
+    "up": 'with file: the file\'s up axis, "y" or "z" (default: "y" for .gltf, .glb and .obj, "z" for .ply); '
+          "glintview's world is +z up, and a +y-up file is turned by 90 degrees about x",
 }
 DEFAULT_SIZE = (256, 256)
 SIZE_DOC = f"[width, height] in pixels, 1 to 16384 each (default {list(DEFAULT_SIZE)}); --size overrides it"
@@ -180,7 +194,10 @@ def check_camera(cam: Camera, where: str, key: str | None = None) -> None:
 
 
 def load(path: str | os.PathLike, registry: Registry) -> Scene:
+    """A scene file, or a mesh file (.obj, .gltf, .glb, .ply) as the scene :func:`mesh_file_scene` makes."""
     path = Path(path)
+    if geometry.is_mesh_file(path):
+        return mesh_file_scene(path, registry)
     try:
         raw = path.read_bytes()
     except FileNotFoundError:
@@ -190,8 +207,43 @@ def load(path: str | os.PathLike, registry: Registry) -> Scene:
     try:
         data = tomllib.loads(raw.decode("utf-8"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
+        if path.suffix.lower() != ".toml":  # most likely a mesh in a format glintview does not read
+            kind = f"extension {path.suffix!r}" if path.suffix else "no extension"
+            raise BadInput(f"{path}: neither a scene file nor a mesh file glintview reads ({kind}); expected a "
+                           f".toml scene file or a mesh file, one of {', '.join(geometry.MESH_EXTENSIONS)}") from None
         raise BadInput(f"{path}: not valid TOML: {e}") from None
     return parse(data, registry, str(path), path)
+
+
+# What a mesh file given as a scene is shown with: a material that makes the user's asset readable
+# (fpp's silver glitter, the parameter defaults, over a mid-grey diffuse body, 18% as a grey card,
+# so the shape reads where no glint is), the sky around it and shadows from the glint light.
+MESH_FILE_DEFAULTS = {
+    "material": {"method": "fpp", "diffuse": 0.18},
+    "environment": {"map": "sky"},
+    "light": {"shadows": True},
+}
+
+
+def mesh_file_scene(path: str | os.PathLike, registry: Registry) -> Scene:
+    """The scene of a mesh file alone: :data:`MESH_FILE_DEFAULTS`, cameras that frame the mesh
+    (glintview/geometry/framing.py: ``isotropic``, the default, and ``grazing``), named after the file."""
+    path = Path(path)
+    geometry.load_file(path)  # a bad file: BadInput naming it alone (the user gave no scene file)
+    data = {
+        "scene": {"name": path.stem, "description": f"the mesh file {path.name} in glintview's default glint material"},
+        "geometry": {"file": str(path.absolute())},
+        **{table: dict(values) for table, values in MESH_FILE_DEFAULTS.items()},
+    }
+    return parse(data, registry, str(path), path)
+
+
+def framing_cameras(mesh) -> dict[str, Camera]:
+    """``isotropic`` and ``grazing`` presets framing ``mesh``'s bounding sphere (glintview/geometry/framing.py)."""
+    from glintview.geometry import framing
+
+    return {name: Camera(name=name, position=eye, target=target, fov=fov)
+            for name, (eye, target, fov) in framing.views(mesh.positions).items()}
 
 
 def parse(data: dict, registry: Registry, where: str, path: Path | None = None) -> Scene:
@@ -209,14 +261,20 @@ def parse(data: dict, registry: Registry, where: str, path: Path | None = None) 
     if is_probe and "geometry" in data:
         raise BadInput(f"{where}: geometry: a probe scene makes its own plane; remove [geometry] or [probe]")
     if not is_probe and "geometry" not in data:
-        raise BadInput(f"{where}: a scene needs a [geometry] table (generator = ...) or a [probe] table")
+        raise BadInput(f"{where}: a scene needs a [geometry] table (generator = ... or file = ...) or a [probe] table")
     geo = _table(data, "geometry", where)
     for key in geo:
         if key not in GEOMETRY_KEYS:
-            raise BadInput(f"{where}: geometry.{key}: unknown key; expected {' or '.join(GEOMETRY_KEYS)}")
-    generator = "quad" if is_probe else _string(geo.get("generator"), "geometry.generator", where)
-    args = _table(geo, "args", where, prefix="geometry.")
-    geometry.validate(generator, args, where)
+            raise BadInput(f"{where}: geometry.{key}: unknown key; expected one of {', '.join(GEOMETRY_KEYS)}")
+    mesh_file, up = _mesh_file(geo, where, path)
+    if mesh_file is not None:
+        generator, args = "", {}
+    else:
+        if "up" in geo:
+            raise BadInput(f"{where}: geometry.up: the up axis of a mesh file; it needs geometry.file")
+        generator = "quad" if is_probe else _string(geo.get("generator"), "geometry.generator", where)
+        args = _table(geo, "args", where, prefix="geometry.")
+        geometry.validate(generator, args, where)
 
     # Parameters: every remaining leaf must be a declared parameter.
     values: dict[str, object] = {}
@@ -232,7 +290,8 @@ def parse(data: dict, registry: Registry, where: str, path: Path | None = None) 
     render = _table(data, "render", where)
     size = _size(render.get("size", list(DEFAULT_SIZE)), "render.size", where)
 
-    cameras, default_camera = _cameras(_table(data, "camera", where), where)
+    framing = framing_cameras(geometry.load_file(mesh_file, up)) if mesh_file is not None else None
+    cameras, default_camera = _cameras(_table(data, "camera", where), where, framing)
     animation = None
     if "animation" in data:
         from glintview.animate import table as animation_table
@@ -241,13 +300,37 @@ def parse(data: dict, registry: Registry, where: str, path: Path | None = None) 
     scene = Scene(
         path=path, name=name, description=description, generator=generator, args=args, cameras=cameras,
         default_camera=default_camera, values=merged, size=size, is_probe=is_probe, registry=registry,
-        animation=animation,
+        animation=animation, file=mesh_file, up=up,
     )
     if is_probe:
         scene = _with_probe(scene)
     elif not cameras:
         raise BadInput(f"{where}: camera: a scene needs at least one [camera.NAME] table")
     return scene
+
+
+def _mesh_file(geo: dict, where: str, path: Path | None) -> tuple[str | None, str | None]:
+    """``[geometry] file`` (and ``up``) checked and loaded: the file's absolute path, or (None, None)."""
+    if "file" not in geo:
+        return None, None
+    for other in ("generator", "args"):
+        if other in geo:
+            raise BadInput(f"{where}: geometry.{other}: the geometry is a generator or a mesh file, not both; "
+                           f"remove geometry.{other} or geometry.file")
+    value = _string(geo["file"], "geometry.file", where)
+    if not value.strip() or "\0" in value:
+        raise BadInput(f"{where}: geometry.file: expected the path of a mesh file "
+                       f"({', '.join(geometry.MESH_EXTENSIONS)}), got {value!r}")
+    up = geo.get("up")
+    if up is not None and up not in geometry.UP_AXES:
+        raise BadInput(f"{where}: geometry.up: expected one of {', '.join(map(repr, geometry.UP_AXES))}, got {up!r}")
+    base = path.parent if path is not None else Path.cwd()
+    file = str((Path(value) if os.path.isabs(value) else base / value).absolute())
+    try:
+        geometry.load_file(file, up)
+    except BadInput as e:
+        raise BadInput(f"{where}: geometry.file: {e}") from None
+    return file, up
 
 
 def resolve_file(p, value, scene_path: Path | None):
@@ -285,7 +368,8 @@ def _with_probe(scene: Scene) -> Scene:
     return replace(scene, generator="quad", args=args, cameras={"probe": camera}, default_camera="probe")
 
 
-def _cameras(table: dict, where: str) -> tuple[dict[str, Camera], str]:
+def _cameras(table: dict, where: str, fallback: dict[str, Camera] | None = None) -> tuple[dict[str, Camera], str]:
+    """The [camera.NAME] presets; ``fallback`` (a mesh file's framing cameras) where the table has none."""
     default = table.get("default")
     cams = {}
     for name, spec in table.items():
@@ -304,6 +388,8 @@ def _cameras(table: dict, where: str) -> tuple[dict[str, Camera], str]:
         cam = Camera(name=name, **{k: v.get(k, CAMERA_KEYS[k].default) for k in CAMERA_KEYS})
         check_camera(cam, where, key)
         cams[name] = cam
+    if not cams and fallback:
+        cams = dict(fallback)
     if default is None:
         default = next(iter(cams), "")
     elif not isinstance(default, str) or default not in cams:
@@ -378,10 +464,15 @@ def dumps(scene: Scene, registry: Registry, base: Path | None = None) -> str:
     ``base``: the folder the text will be saved in; file parameters are written relative to it.
     """
     out = [f"[scene]\nname = {_toml(scene.name)}\ndescription = {_toml(scene.description)}\n"]
-    if not scene.is_probe:
+    if not scene.is_probe and scene.file is not None:
+        # relative to the folder the text is saved in, as file parameters are
+        file = os.path.relpath(scene.file, base) if base is not None else scene.file
+        out.append(f"[geometry]\nfile = {_toml(file)}\n" + (f"up = {_toml(scene.up)}\n" if scene.up else ""))
+    elif not scene.is_probe:
         out.append(f"[geometry]\ngenerator = {_toml(scene.generator)}\n")
         if scene.args:
             out.append("args = { " + ", ".join(f"{k} = {_toml(v)}" for k, v in scene.args.items()) + " }\n")
+    if not scene.is_probe:
         out.append("")
         out.append(f"[camera]\ndefault = {_toml(scene.default_camera)}\n")
         for cam in scene.cameras.values():

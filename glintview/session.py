@@ -6,7 +6,7 @@ import difflib
 import os
 from pathlib import Path
 
-from glintview import context, paths, scene as scene_mod
+from glintview import context, geometry, paths, scene as scene_mod
 from glintview.errors import BadInput
 from glintview.glsl.library import ShaderLibrary
 from glintview.registry import catalog as make_catalog
@@ -14,9 +14,10 @@ from glintview.renderer import Renderer
 
 
 def resolve_scene_path(name: str) -> Path:
-    """A scene argument: a path to a .toml file, or the name of one in scenes/."""
+    """A scene argument: a path to a .toml file or to a mesh file (.obj, .gltf, .glb, .ply), or the name
+    of a scene in scenes/. A mesh file becomes a scene when loaded (glintview.scene.mesh_file_scene)."""
     p = Path(name)
-    if p.suffix == ".toml" or os.sep in name or p.exists():
+    if p.suffix == ".toml" or geometry.is_mesh_file(name) or os.sep in name or p.exists():
         return p
     candidate = paths.scenes_root() / f"{name}.toml"
     if candidate.exists():

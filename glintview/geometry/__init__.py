@@ -1,12 +1,16 @@
-"""Procedural geometry: named generators and a cache, so no mesh is rebuilt per frame.
+"""Geometry: named procedural generators, and mesh files; both cached, so no mesh is rebuilt per frame.
 
 A generator is a function ``(**args) -> Mesh`` registered under a name with
 ``@generator("name")``; scene files name it in ``geometry.generator`` and pass
-its keyword arguments in ``geometry.args``.
+its keyword arguments in ``geometry.args``. A mesh file (.obj, .gltf, .glb,
+.ply) is named by ``geometry.file`` or given to a command directly; it is read
+by :mod:`glintview.geometry.meshfile` and cached by content
+(:mod:`glintview.geometry.meshcache`).
 """
 
 import functools
 import inspect
+from pathlib import Path
 from typing import Callable
 
 from glintview.errors import BadInput
@@ -90,3 +94,38 @@ def _full_args(name: str, given: tuple) -> tuple:
     bound = inspect.signature(_GENERATORS[name]).bind(**dict(given))
     bound.apply_defaults()
     return tuple(sorted(bound.arguments.items()))
+
+
+# ------------------------------------------------------------ mesh files
+
+MESH_EXTENSIONS = (".obj", ".gltf", ".glb", ".ply")  # glintview.geometry.meshfile.FORMATS
+UP_AXES = ("y", "z")
+
+
+def is_mesh_file(path) -> bool:
+    """Whether ``path`` names a mesh file by its extension (what commands take for a scene)."""
+    return str(path).lower().endswith(MESH_EXTENSIONS)
+
+
+def load_file(path, up: str | None = None) -> Mesh:
+    """The mesh of a file, parsed once per content; ``up``: "y" or "z" (None: the format's default).
+
+    BadInput (exit 2) names the file and what is wrong with it.
+    """
+    from glintview.geometry import meshcache
+
+    return meshcache.load(path, up)[0]
+
+
+def file_info(path, up: str | None = None):
+    """What loading the file found (glintview.geometry.meshfile.MeshInfo): counts, generated uvs, ..."""
+    from glintview.geometry import meshcache
+
+    return meshcache.load(path, up)[1]
+
+
+def default_up(path) -> str:
+    """The up axis a mesh file is read with when the scene names none (glintview.geometry.meshfile.DEFAULT_UP)."""
+    from glintview.geometry import meshfile
+
+    return meshfile.DEFAULT_UP[meshfile.format_of(Path(path))]
