@@ -101,3 +101,117 @@ def test_the_anisotropy_view_is_held_at_the_limit(session, method, tilt, limit):
     a = view_image(session, scene, "anisotropy", 32)
     want = min(1.0 / math.cos(math.radians(tilt)), limit)
     assert np.allclose(a, want, rtol=1e-3), (float(a.min()), float(a.max()), want)
+
+
+# lib/footprint.glsl's own functions, through a test program written next to a copy of the shader tree
+# (the tree itself is not touched): footprint() for given derivatives, cell_of_centre() for given cells.
+SHAPE_FRAG = """#version 410 core
+#include "lib/common.glsl"
+#include "lib/footprint.glsl"
+uniform int uMode;        // 0: footprint shape, 1: the cell of the centre at level uLevel
+uniform float uMaxAniso;
+uniform int uLevel;
+out vec4 fragColor;
+void main() {
+    ivec2 p = ivec2(gl_FragCoord.xy);
+    if (uMode == 0) {
+        // pixel (i, j): a parallelogram of sides 1e-3 and aspect 1 + j / 2 turned by i * pi / 16,
+        // its second side sheared by 0.3 of the first
+        float ang = float(p.x) * 3.14159265 / 16.0;
+        float asp = 1.0 + 0.5 * float(p.y);
+        vec2 e = vec2(cos(ang), sin(ang)), n = vec2(-e.y, e.x);
+        vec2 dx = 1e-3 * e;
+        vec2 dy = 1e-3 * (asp * n + 0.3 * e);
+        Footprint f = footprint(vec2(0.5), ivec2(0), dx, dy, vec2(1.0), uMaxAniso);
+        fragColor = vec4(f.major * 1e3, f.minor * 1e3, f.dir);
+    } else {
+        // pixel (i, j): the point (-i * 7 - 0.25, j * 5 - 40.5) of the level-0 grid
+        ivec2 tile = ivec2(-p.x * 7 - 1, p.y * 5 - 41);
+        Footprint f = footprint(vec2(0.75, 0.5), tile, vec2(1e-3, 0.0), vec2(0.0, 1e-3), vec2(1.0), 16.0);
+        uvec2 cell;
+        vec2 inside;
+        cell_of_centre(f, uLevel, cell, inside);
+        fragColor = vec4(vec2(ivec2(cell)), inside);
+    }
+}
+"""
+
+
+@pytest.fixture(scope="module")
+def shape_library(session, tmp_path_factory):
+    import shutil
+
+    from glintview.glsl.library import ShaderLibrary
+
+    root = tmp_path_factory.mktemp("shaders") / "shaders"
+    shutil.copytree(session.library.root, root)
+    (root / "tools" / "footprint_shape.frag").write_text(SHAPE_FRAG)
+    lib = ShaderLibrary(session.ctx, root)
+    yield lib
+    lib.release()
+
+
+@pytest.mark.parametrize("limit", [64.0, 4.0])
+def test_the_footprint_is_the_principal_axes_of_the_pixel(ctx, shape_library, limit):
+    # Known answer (float64 here, float32 there: 1e-4 relative): the long side is the square root of the
+    # largest eigenvalue of J J^T (J = [dx dy]), along its eigenvector; the short side is the area
+    # |det J| over the long one, held to at least 1 / limit of it. 16 angles x 8 aspects, all sheared.
+    out = render_fullscreen(ctx, shape_library, "tools/footprint_shape.frag",
+                            {"uMode": 0, "uMaxAniso": limit, "uLevel": 0}, (16, 8)).astype(np.float64)
+    for j in range(8):
+        for i in range(16):
+            ang, asp = i * math.pi / 16, 1.0 + 0.5 * j
+            e, n = np.array([math.cos(ang), math.sin(ang)]), np.array([-math.sin(ang), math.cos(ang)])
+            jac = np.column_stack([e, asp * n + 0.3 * e])
+            w, vecs = np.linalg.eigh(jac @ jac.T)
+            major = math.sqrt(w[-1])
+            minor = max(abs(np.linalg.det(jac)) / major, major / limit)
+            major_got, minor_got, dx, dy = out[j, i]
+            assert abs(major_got / major - 1) < 1e-4 and abs(minor_got / minor - 1) < 1e-4, (i, j, out[j, i], major, minor)
+            assert abs(abs(dx * vecs[0, -1] + dy * vecs[1, -1]) - 1) < 1e-4, (i, j, out[j, i], vecs[:, -1])
+
+
+@pytest.mark.parametrize("level", [-2, 0, 1, 3])
+def test_the_cell_of_the_centre_is_a_floor_division_at_negative_coordinates(ctx, shape_library, level):
+    # Known answer: the centre (x, y) of the level-0 grid lies in the level-L cell floor((x, y) / 2^L),
+    # at (x, y) / 2^L minus that cell; x runs over negative values (where a division truncating
+    # toward zero, rather than a floor, lands in the neighbour cell), y over both signs.
+    out = render_fullscreen(ctx, shape_library, "tools/footprint_shape.frag",
+                            {"uMode": 1, "uMaxAniso": 16.0, "uLevel": level}, (16, 16)).astype(np.float64)
+    ys, xs = np.mgrid[0:16, 0:16]
+    px, py = -xs * 7 - 1 + 0.75, ys * 5 - 41 + 0.5
+    s = 2.0 ** level
+    cx, cy = np.floor(px / s), np.floor(py / s)
+    assert np.array_equal(out[..., 0], cx) and np.array_equal(out[..., 1], cy), (out[..., 0][0, :4], cx[0, :4])
+    assert np.allclose(out[..., 2], px / s - cx, atol=1e-6) and np.allclose(out[..., 3], py / s - cy, atol=1e-6)
+
+
+def raw_images(ctx, session, changes, pixel, repeats=2, size=128):
+    """tools/footprint.frag's D / D_g for square footprints of side ``pixel`` (zk16 unless changed)."""
+    scene = session.load_scene("probe").with_values({"material.method": "zk16", "material.density": DENSITY,
+                                                    "material.density_randomization": 0.0, **changes})
+    v = scene.values
+    uniforms = {**parameter_uniforms(session.catalog, v), "uPixel": pixel, "uAspect": 1.0, "uAngle": 0.0,
+                "uHalf": HALF}
+    out = []
+    for r in range(repeats):
+        uniforms["uTile"] = (1000 * r, 700 * r)
+        out.append(render_fullscreen(ctx, session.library, "tools/footprint.frag", uniforms, (size, size),
+                                     method_define(session.catalog, v["material.method"], v))[..., 0])
+    return np.array(out)
+
+
+@pytest.mark.parametrize("changes", [{}, {"material.zk16.level_blend": "split"}], ids=["linear", "split"])
+def test_no_jump_across_a_level_boundary(ctx, session, changes):
+    # Zooming through a level boundary (pixel 2^-8: lod -8 exactly) must not change the picture: just
+    # below it the blend is almost all the finer level's neighbour-to-be (t -> 1), just above almost all
+    # the level itself (t -> 0), the same cells either way. Pixels 0.02% smaller and larger move each
+    # footprint by at most 0.03 pixels, so the two images agree pixel for pixel but for the few counts
+    # a footprint's edge changes: measured correlation 0.976; a blend that jumps levels at the
+    # boundary correlates the two images as unrelated levels do (measured below 0.5). (fpp's level is
+    # the material's, not the footprint's: it has no such boundary; tests/test_fpp.py tests its shares.)
+    pixel = 2.0 ** -8
+    below = raw_images(ctx, session, changes, pixel * (1 - 2e-4))
+    above = raw_images(ctx, session, changes, pixel * (1 + 2e-4))
+    r = float(np.corrcoef(below.ravel(), above.ravel())[0, 1])
+    assert r > 0.9, r

@@ -254,3 +254,17 @@ def test_the_grid_stretch_is_alpha_mu_of_the_biscale_model(session, probe, alpha
     a = view_image(session, scene, "anisotropy", 32)
     mu = np.sqrt(np.square(alpha_g) - np.square(alpha_l))
     assert np.allclose(a, mu.max() / mu.min(), rtol=1e-4), (float(a.min()), float(a.max()), mu.max() / mu.min())
+
+
+@pytest.mark.parametrize("level_bias", [0.3, -0.6])
+def test_unbiased_between_two_grids_with_few_microdetails_per_cell(session, probe, level_bias):
+    # Between two grids each level counts its share (1 - t, t) of a cell's n microdetails, n' =
+    # floor(share n + u): E[n'] = share n only with the random u. With cell_count 1 and alpha_l / alpha_g
+    # = 2/3 a cell holds a handful of microdetails (n = 4), so a share rounded down would lose a
+    # sizeable part of each level's (0.8 of 2.8); the bias must stay within 4.5 SE (batch means, about
+    # 0.0009 here: a correct method fails with probability 7e-6) and below 1%.
+    changes = {"material.fpp.cell_count": 1.0, "material.fpp.level_bias": level_bias,
+               "material.micro_roughness": (0.2, 0.2)}
+    p = measure_point(session, probe, changes)
+    f = p.figures
+    assert abs(f.bias) < 4.5 * f.bias_se and abs(f.bias) < 0.01, (f.bias, f.bias_se)

@@ -59,3 +59,15 @@ def test_exact_draws_at_a_large_reflecting_probability_measure_contrast_one():
     kappa = 3 + (1 - 6 * p * (1 - p)) / (n * p * (1 - p))
     assert abs(f.contrast - 1) < 5 * math.sqrt((kappa - 1) / (4 * f.pixels)), f.contrast
     assert abs(f.bias) < 4.5 * f.bias_se
+
+
+def test_the_block_standard_error_is_that_of_the_block_means():
+    # Known answer: an image constant on each 16x16 block has block means equal to those constants,
+    # so the batch-means SE is exactly std(constants, ddof=1) / sqrt(blocks)
+    rng = np.random.default_rng(3)
+    c = rng.normal(size=(8, 6))
+    x = np.kron(c, np.ones((ruler.BLOCK, ruler.BLOCK)))
+    assert abs(ruler.block_standard_error(x) - np.std(c, ddof=1) / math.sqrt(c.size)) < 1e-12
+    # a gradient along the columns inside every block: the block means are the blocks' centres
+    y = x + np.tile(np.arange(ruler.BLOCK, dtype=float), (8 * ruler.BLOCK, 6))
+    assert abs(ruler.block_standard_error(y) - np.std(c, ddof=1) / math.sqrt(c.size)) < 1e-12
