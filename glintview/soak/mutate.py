@@ -58,11 +58,11 @@ ZK16 = "tests/test_zk16.py"
 FPP = "tests/test_fpp.py"
 FOOT = "tests/test_footprint.py"
 BIN = "tests/test_binomial.py"
-HASH = "tests/test_hash.py"
+HASH = ("tests/test_hash.py", "tests/test_hash_reference.py")
 RULER = "tests/test_ruler.py"
 TIMING = "tests/test_timing.py"
-RENDER = "tests/test_render.py"
-PARAMS = ("tests/test_scene_files.py", "tests/test_bad_input.py", "tests/test_cli_inputs.py")
+RENDER = ("tests/test_render.py", "tests/test_brdf_known_answers.py")
+PARAMS = ("tests/test_params_types.py", "tests/test_scene_files.py", "tests/test_bad_input.py", "tests/test_cli_inputs.py")
 
 MUTANTS: tuple[Mutant, ...] = (
     # -- the sampler: lib/binomial.glsl
@@ -94,18 +94,18 @@ MUTANTS: tuple[Mutant, ...] = (
            "the mirrored walk (p > 1/2) fed u instead of 1 - u"),
     # -- the hash: lib/hash.glsl
     Mutant("hash-xorshift", "hash", "shaders/lib/hash.glsl",
-           "v ^= v >> 16u;", "v ^= v >> 0u;", (HASH,),
-           "pcg4d without the xorshift between its two rounds (v ^= v clears it)"),
+           "v ^= v >> 16u;", "// the xorshift left out", HASH,
+           "pcg4d without the xorshift between its two rounds"),
     Mutant("hash-lcg-increment", "hash", "shaders/lib/hash.glsl",
-           "v = v * 1664525u + 1013904223u;", "v = v * 1664525u;", (HASH,),
+           "v = v * 1664525u + 1013904223u;", "v = v * 1664525u;", HASH,
            "the LCG step without its increment"),
     Mutant("hash-u01-bits", "hash", "shaders/lib/hash.glsl",
            "return float(x >> 9u) * (1.0 / 8388608.0) + (1.0 / 16777216.0);",
-           "return float(x >> 8u) * (1.0 / 8388608.0) + (1.0 / 16777216.0);", (HASH,),
+           "return float(x >> 8u) * (1.0 / 8388608.0) + (1.0 / 16777216.0);", HASH,
            "u01 keeping 24 bits for a 23-bit mantissa scale (values up to 2)"),
     Mutant("hash-u01-offset", "hash", "shaders/lib/hash.glsl",
            "return float(x >> 9u) * (1.0 / 8388608.0) + (1.0 / 16777216.0);",
-           "return float(x >> 9u) * (1.0 / 8388608.0);", (HASH,),
+           "return float(x >> 9u) * (1.0 / 8388608.0);", HASH,
            "u01 without the half-step offset: 0 is reached (log(0) in the quantile)"),
     # -- the footprint: lib/footprint.glsl
     Mutant("footprint-anisotropy-clamp", "footprint", "shaders/lib/footprint.glsl",
@@ -182,25 +182,25 @@ MUTANTS: tuple[Mutant, ...] = (
     # -- BRDF assembly: shade.frag, lib/beckmann.glsl
     Mutant("shade-diffuse-crest", "BRDF assembly", "shaders/shade.frag",
            "float diffuse_cos = wi.z > 0.0 ? wi.z : max(dot(ng, wi_world), 0.0);",
-           "float diffuse_cos = max(wi.z, 0.0);", (RENDER, "tests/test_shading.py"),
+           "float diffuse_cos = max(wi.z, 0.0);", (*RENDER, "tests/test_shading.py"),
            "the diffuse body by the shading normal alone (black crests where it turns from the light)"),
     Mutant("shade-point-falloff", "BRDF assembly", "shaders/shade.frag",
-           "radiance /= d2;", "radiance /= sqrt(d2);", (RENDER, "tests/test_shading.py"),
+           "radiance /= d2;", "radiance /= sqrt(d2);", (*RENDER, "tests/test_shading.py"),
            "a point light falling off with the distance, not its square"),
     Mutant("beckmann-fresnel-power", "BRDF assembly", "shaders/lib/beckmann.glsl",
-           "return f0 + (1.0 - f0) * (m2 * m2 * m);", "return f0 + (1.0 - f0) * (m2 * m2);", (RENDER,),
+           "return f0 + (1.0 - f0) * (m2 * m2 * m);", "return f0 + (1.0 - f0) * (m2 * m2);", RENDER,
            "Schlick's Fresnel with the 4th power for the 5th"),
     Mutant("beckmann-lambda-sin", "BRDF assembly", "shaders/lib/beckmann.glsl",
            "float a = abs(w.z) / (sqrt(a2) * sqrt(sin2));  // 1 / (alpha tan theta)",
-           "float a = abs(w.z) / sqrt(a2);", (RENDER,),
+           "float a = abs(w.z) / sqrt(a2);", RENDER,
            "Smith's a = 1 / (alpha tan theta) without the sine"),
     Mutant("beckmann-d-cos", "BRDF assembly", "shaders/lib/beckmann.glsl",
            "return beckmann_p22(-wm.xy / wm.z, alpha) / (c2 * c2);",
-           "return beckmann_p22(-wm.xy / wm.z, alpha) / c2;", (RENDER,),
+           "return beckmann_p22(-wm.xy / wm.z, alpha) / c2;", RENDER,
            "the Beckmann D with cos^2 instead of cos^4 of the half vector"),
     Mutant("beckmann-g-separable", "BRDF assembly", "shaders/lib/beckmann.glsl",
            "return 1.0 / (1.0 + beckmann_lambda(wo, alpha) + beckmann_lambda(wi, alpha));",
-           "return 1.0 / ((1.0 + beckmann_lambda(wo, alpha)) * (1.0 + beckmann_lambda(wi, alpha)));", (RENDER,),
+           "return 1.0 / ((1.0 + beckmann_lambda(wo, alpha)) * (1.0 + beckmann_lambda(wi, alpha)));", RENDER,
            "the separable Smith G for the height-correlated one"),
     # -- the ruler: glintview/ruler.py
     Mutant("ruler-sigma-binomial", "ruler", "glintview/ruler.py",
@@ -255,7 +255,12 @@ MUTANTS: tuple[Mutant, ...] = (
 
 # Why a mutant survives the suite, for those measured to survive; anything that survives without an
 # entry here is reported as an undeclared survivor (a gap in the tests to close, or an entry to write).
-SURVIVES: dict[str, str] = {}
+SURVIVES: dict[str, str] = {
+    "params-finite": "equivalent in effect: every number parameter has a finite range (tests/test_params_types.py "
+                     "checks that), so an infinity the finiteness check lets through is caught by the range check "
+                     "as out of range, with the same exit 2 and the key named; NaN is still caught, by isnan. Only "
+                     "the message's wording differs (\"out of range\" added), which no test pins.",
+}
 
 
 def locate(text: str, original: str) -> list[int]:
