@@ -45,12 +45,39 @@ json.dump(results, open(sys.argv[3], "w"))
 """
 
 
+def write_generated(corpus, outside):
+    """The mesh cases that are not committed text: binary files, and a symlink leading out of the corpus."""
+    import io
+    import os
+
+    import numpy as np
+    import trimesh
+
+    tri = trimesh.Trimesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]], process=False)
+    glb = tri.export(file_type="glb")
+    (corpus / "mesh-corrupt.glb").write_bytes(b"glTF" + bytes(np.random.default_rng(13).integers(0, 256, 60, dtype=np.uint8)))
+    (corpus / "mesh-truncated.glb").write_bytes(glb[:len(glb) // 2])
+    # a binary PLY whose header promises more data than follows
+    ply = tri.export(file_type="ply", encoding="binary")
+    (corpus / "mesh-corrupt.ply").write_bytes(ply[:ply.index(b"end_header") + 11 + 5])
+    # a glTF whose buffer is a symlink to a file outside its folder
+    files = tri.export(file_type="gltf")
+    buffer_name = next(k for k in files if k.endswith(".bin"))
+    text = files["model.gltf"].decode().replace(buffer_name, "link.bin")
+    (corpus / "gltf-symlink-out.gltf").write_text(text)
+    (outside / "secret.bin").write_bytes(files[buffer_name])
+    os.symlink(outside / "secret.bin", corpus / "link.bin")
+    assert trimesh.load(io.BytesIO(glb), file_type="glb", force="scene").geometry  # the source is good
+
+
 @pytest.fixture(scope="module")
 def results(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("bad_input")
     corpus = tmp / "corpus"
     shutil.copytree(CORPUS, corpus)
     (corpus / "folder.toml").mkdir()  # a scene path that is a folder
+    (tmp / "outside").mkdir()
+    write_generated(corpus, tmp / "outside")
     outdir = tmp / "out"
     outdir.mkdir()
     (outdir / "out.png").write_bytes(OLD)
@@ -74,7 +101,11 @@ def results(tmp_path_factory):
 def test_the_corpus_is_large_and_every_file_is_used():
     assert len(CASES) >= 40
     assert len({c["name"] for c in CASES}) == len(CASES)
-    named = " ".join(" ".join(c["args"]) for c in CASES)
+    # a case names its files in its arguments, or (a companion it reads, such as an MTL) in `uses`;
+    # a scene file names its mesh file in [geometry] file
+    named = " ".join(" ".join(c["args"]) + " " + " ".join(f"{{dir}}/{u}" for u in c.get("uses", ())) for c in CASES)
+    named += " ".join(f"{{dir}}/{tomllib.loads(p.read_text()).get('geometry', {}).get('file', '')}"
+                      for p in CORPUS.glob("geometry-*.toml"))
     unused = [p.name for p in CORPUS.iterdir() if p.name != "cases.toml" and f"{{dir}}/{p.name}" not in named]
     assert unused == []
 

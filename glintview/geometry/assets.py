@@ -40,12 +40,14 @@ _SCHEME = re.compile(r"^[A-Za-z][A-Za-z0-9+.\-]*:")
 _DRIVE = re.compile(r"^[A-Za-z]:")
 
 
-def check_reference(name: str, mesh_path: Path, *, uri: bool = False) -> Path:
-    """The file ``name`` (a reference inside ``mesh_path``) may be read from: its real path, or BadInput."""
+def check_reference(name: str, mesh_path: Path, *, uri: bool = False, via: str | None = None) -> Path:
+    """The file ``name`` (a reference inside ``mesh_path``, or inside its companion ``via``, such as an
+    OBJ's material library) may be read from: its real path, or BadInput."""
     folder = mesh_path.resolve().parent
 
     def refuse(why: str):
-        raise BadInput(f"{mesh_path}: refers to {name!r}: {why}; a mesh file may only refer to files in its "
+        who = f"its material library {via!r} refers" if via else "refers"
+        raise BadInput(f"{mesh_path}: {who} to {name!r}: {why}; a mesh file may only refer to files in its "
                        f"own folder ({folder}), so that loading it never reaches out")
 
     text = name.strip()

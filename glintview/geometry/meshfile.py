@@ -120,7 +120,7 @@ def companions(path: Path, fmt: str, data: bytes) -> tuple[bytes, dict[str, byte
             blob = assets.read_companion(assets.check_reference(name, path))
             found[name] = blob
             for image in assets.mtl_references(blob or b""):
-                assets.check_reference(image, path)  # not read: materials are not used
+                assets.check_reference(image, path, via=name)  # not read: materials are not used
     else:
         counts, images = assets.ply_header(data, path)
         limits.check(max(counts.get("vertex", 0), 0), max(counts.get("face", 0), 0), path, stated=True)
@@ -201,10 +201,10 @@ def build(path: Path, fmt: str, up: str, parts: list[Part], companion_names=()) 
     """Check, clean and complete the parts (normals, uvs, tangents) into one Mesh."""
     bad = sum(int(np.count_nonzero(~np.isfinite(p.positions).all(axis=1))) for p in parts)
     if bad:
-        raise BadInput(f"{path}: {bad} vertices have NaN or infinite positions")
+        raise BadInput(f"{path}: {_vertices(bad)} NaN or infinite positions")
     bad = sum(int(np.count_nonzero(~np.isfinite(p.uvs).all(axis=1))) for p in parts if p.uvs is not None)
     if bad:
-        raise BadInput(f"{path}: {bad} vertices have NaN or infinite texture coordinates")
+        raise BadInput(f"{path}: {_vertices(bad)} NaN or infinite texture coordinates")
     total = sum(len(p.faces) for p in parts)
     limits.check(sum(len(p.positions) for p in parts), total, path)
     kept, dropped = [], 0
@@ -270,3 +270,7 @@ def degenerate(positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
     longest = np.max([np.sum((b - a) ** 2, 1), np.sum((c - b) ** 2, 1), np.sum((a - c) ** 2, 1)], axis=0)
     repeated = (faces[:, 0] == faces[:, 1]) | (faces[:, 1] == faces[:, 2]) | (faces[:, 0] == faces[:, 2])
     return repeated | (twice_area <= _DEGENERATE * longest)
+
+
+def _vertices(n: int) -> str:
+    return "1 vertex has" if n == 1 else f"{n} vertices have"
