@@ -268,6 +268,12 @@ def area_weights(n_in: int, n_out: int) -> np.ndarray:
     return m / m.sum(axis=1, keepdims=True)
 
 
+def _separable(rows: np.ndarray, img: np.ndarray, cols: np.ndarray) -> np.ndarray:
+    """rows @ img @ cols.T per channel (two matrix products; an einsum of all three is a 4-deep loop)."""
+    tmp = np.tensordot(rows, img, axes=(1, 0))  # (h, W, C)
+    return np.tensordot(tmp, cols, axes=(1, 1)).transpose(0, 2, 1)  # (h, C, w) -> (h, w, C)
+
+
 def mip_chain(image: np.ndarray) -> list[np.ndarray]:
     """Level 0 (the image) and its box-filtered halvings down to 1 x 1.
 
@@ -283,6 +289,6 @@ def mip_chain(image: np.ndarray) -> list[np.ndarray]:
     while img.shape[0] > 1 or img.shape[1] > 1:
         h, w = max(1, img.shape[0] // 2), max(1, img.shape[1] // 2)
         rows, cols = area_weights(img.shape[0], h), area_weights(img.shape[1], w)
-        img = np.einsum("ij,jkc,lk->ilc", rows, img.astype(np.float64), cols).astype(np.float32)
+        img = _separable(rows, img.astype(np.float64), cols).astype(np.float32)
         levels.append(img)
     return levels

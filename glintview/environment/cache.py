@@ -1,0 +1,73 @@
+"""Prefiltered environments cached on disk by content, like the method textures (glintview/textures.py).
+
+Folder: ``environment/`` beside the textures' folder under the user's cache
+(``$GLINTVIEW_CACHE_DIR/environment``, else ``$XDG_CACHE_HOME/glintview/environment``,
+else ``~/.cache/glintview/environment``), one ``NAME-KEY.npz`` per entry, KEY a
+hash of what makes it (a source image's bytes, or the sky's parameters) and
+``VERSION``; bump VERSION when the prefiltering changes, so a stale file is
+never read. Written through glintview.output.atomic_write_bytes; an unreadable
+file is made again; an unwritable folder costs a warning and the data lives in
+memory for the process.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import json
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from glintview import textures
+from glintview.errors import notice
+from glintview.output import atomic_write_bytes
+
+VERSION = 1
+_memory: dict[str, dict[str, np.ndarray]] = {}
+
+
+def folder() -> Path:
+    return textures.cache_dir().parent / "environment"
+
+
+def key(what: dict) -> str:
+    blob = json.dumps({"version": VERSION, **what}, sort_keys=True, default=str)
+    return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
+def cached(name: str, what: dict, make: Callable[[], dict[str, np.ndarray]], where: str) -> dict[str, np.ndarray]:
+    """The arrays ``make()`` returns, from memory, else the cache folder, else made (and stored)."""
+    k = f"{name}-{key(what)}"
+    if k in _memory:
+        return _memory[k]
+    path = folder() / f"{k}.npz"
+    arrays = None
+    try:
+        with np.load(path, allow_pickle=False) as f:
+            arrays = {n: f[n] for n in f.files}
+        if not arrays or not all(np.all(np.isfinite(a)) for a in arrays.values()):
+            arrays = None
+    except (OSError, ValueError, EOFError, KeyError):
+        arrays = None  # absent, partial or malformed: make it again
+    if arrays is None:
+        arrays = make()
+        buf = io.BytesIO()
+        np.savez(buf, **arrays)
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            atomic_write_bytes(path, buf.getvalue())
+        except OSError as e:
+            notice(f"{where}: cannot cache the prefiltered environment in {path.parent} ({e.strerror or e}); "
+                   f"it is kept in memory only")
+        except Exception as e:  # noqa: BLE001 (BadInput of a folder that vanished: the same, a warning)
+            notice(f"{where}: cannot cache the prefiltered environment in {path.parent} ({e}); "
+                   f"it is kept in memory only")
+    _memory[k] = arrays
+    return arrays
+
+
+def forget_memory() -> None:
+    """Drop the in-process copies (tests: make the next load read the disk)."""
+    _memory.clear()
