@@ -200,7 +200,7 @@ CORE: tuple[Param, ...] = (
           choices=("none", "sky")),
     Param("environment.intensity", "float", 1.0,
           "multiplies the environment's radiance ('sky': its irradiance on a level surface, light.intensity's units)",
-          lo=0.0, hi=1e4, scale="log", uniform="uEnvIntensity"),
+          lo=0.0, hi=1e4, scale="log"),
     Param("environment.rotation", "float", 0.0, "turns the environment about the world's up axis (+z)",
           lo=-360.0, hi=360.0, unit="degrees"),
     Param("environment.background", "bool", True, "show the environment behind the scene (else a dark grey)"),

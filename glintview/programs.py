@@ -45,12 +45,23 @@ def method_variants(catalog: Catalog, method: str) -> list[dict]:
     return variants
 
 
+def feature_variant() -> dict:
+    """Every look-development feature on at once (maps, shadows, environment: glintview.renderer.feature_defines)."""
+    from glintview import maps
+
+    return {m.define: 1 for m in maps.MAPS} | {"SHADOWS": 1, "ENVIRONMENT": 1}
+
+
 def all_programs(catalog: Catalog) -> list[ProgramSpec]:
     specs = [ProgramSpec("mesh.vert", "shade.frag", d) for m in catalog.methods for d in method_variants(catalog, m)]
+    specs += [ProgramSpec("mesh.vert", "shade.frag", method_define(catalog, m) | feature_variant()) for m in catalog.methods]
+    specs += [ProgramSpec("mesh.vert", "depth.frag", {"SHADOW_PASS": 1})]
     specs += [ProgramSpec("fullscreen.vert", "tools/footprint.frag", method_define(catalog, m)) for m in catalog.methods]
     specs += [
         ProgramSpec("mesh.vert", "depth.frag"),
         ProgramSpec("fullscreen.vert", "tonemap.frag"),
+        ProgramSpec("fullscreen.vert", "background.frag"),
+        ProgramSpec("fullscreen.vert", "tools/environment.frag"),
         ProgramSpec("fullscreen.vert", "tools/binomial.frag"),
         ProgramSpec("fullscreen.vert", "tools/cell_hash.frag"),
         ProgramSpec("fullscreen.vert", "tools/u01.frag"),

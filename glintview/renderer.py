@@ -21,8 +21,10 @@ import math
 import moderngl
 import numpy as np
 
+from pathlib import Path
+
 from glintview import maps, textures, views
-from glintview.errors import WorkFailed
+from glintview.errors import WorkFailed, notice
 from glintview.camera import camera_state
 from glintview.glsl.library import ShaderLibrary
 from glintview.params import light_of
@@ -185,6 +187,38 @@ class Renderer:
     def tonemap_program(self):
         return self.library.program("fullscreen.vert", "tonemap.frag")
 
+    def background_program(self):
+        return self.library.program("fullscreen.vert", "background.frag")
+
+    MAX_ENVIRONMENTS = 4  # GPU copies kept: a light animated under the sky makes a sky per frame
+
+    def environment(self, values):
+        """The GL textures of ``values``' environment (glintview.environment), made at first use."""
+        import os
+
+        from glintview import environment as env_mod
+        from glintview.environment.gpu import EnvironmentTextures
+
+        spec = values["environment.map"]
+        sun = light_of(values).direction  # the sky's sun: the light's direction (elevation, azimuth)
+        try:
+            st = os.stat(spec) if spec not in ("none", "sky") else None
+            stamp = (st.st_mtime_ns, st.st_size) if st else None
+        except OSError:
+            stamp = None  # environment.load names the problem
+        key = (spec, stamp, sun if spec == "sky" else None)
+        gpu = self._environments.pop(key, None)
+        if gpu is None:
+            env = env_mod.load(spec, sun_direction=sun, base_dir=Path.cwd(), where="environment.map",
+                               rotation=values["environment.rotation"])
+            for note in env.notes:
+                notice(note)
+            gpu = EnvironmentTextures(self.ctx, env)
+        self._environments[key] = gpu  # most recently used last
+        while len(self._environments) > self.MAX_ENVIRONMENTS:
+            self._environments.pop(next(iter(self._environments))).release()
+        return gpu
+
     MAX_MESHES = 8  # GPU copies kept; a probe sweep makes a new plane per extent and tilt
 
     def _gpu_mesh(self, mesh) -> _GpuMesh:
@@ -305,10 +339,22 @@ class Renderer:
         self.bind_method_textures(shade.program, scene.values["material.method"])
         self.maps.bind(shade.program, v, MAP_UNIT)
         shadow = self._prepare_shadow(scene, gpu, shade) if v["light.shadows"] else None
+        env = self.environment(v) if v["environment.map"] != "none" else None
+        background = None
+        if env is not None:
+            env.bind(shade.program, ENV_UNIT, intensity=v["environment.intensity"], rotation=v["environment.rotation"])
+            if v["environment.background"] and v["render.view"] == "beauty":
+                background = self.background_program()
+                env.bind(background.program, ENV_UNIT, intensity=v["environment.intensity"],
+                         rotation=v["environment.rotation"])
+                cam = camera_state(scene.camera(camera), size, gpu.radius, gpu.centre)
+                inv = np.linalg.inv(cam.view_proj.astype(np.float64)).astype("f4")
+                set_uniforms(background.program, {"uInvViewProj": inv.tobytes(), "uViewport": tuple(map(float, size))})
         view = views.by_name(scene.values["render.view"])
         set_uniforms(tonemap.program, {
             "uHdr": 0, "uView": views.index(view.name), "uExposure": scene.values["render.exposure"],
             "uViewRange": (view.lo, view.hi), "uViewLog": int(view.log), "uBackground": (0.02, 0.02, 0.025),
+            "uEnvBackground": int(background is not None),
             "uRampPos": [p for p, _ in views.RAMP], "uRampColor": [c for _, c in views.RAMP],
         })
         depth_vao, shade_vao, tonemap_vao = self._vao(depth, gpu), self._vao(shade, gpu), self._fullscreen_vao(tonemap)
@@ -317,7 +363,8 @@ class Renderer:
         timer = self.timer
         begin = getattr(timer, "frame_begin", None)
         if begin is not None:  # the timer drops the first frame of a program: it includes compiling it
-            handles = (depth, shade, tonemap) + ((shadow[0],) if shadow is not None else ())
+            handles = (depth, shade, tonemap) + ((shadow[0],) if shadow is not None else ()) + \
+                ((background,) if background is not None else ())
             begin([(id(h), h.generation) for h in handles])
 
         if shadow is not None:
@@ -343,6 +390,12 @@ class Renderer:
         self.hdr_fbo.depth_mask = False
         with timer.section("shade"):
             shade_vao.render(moderngl.TRIANGLES)
+        if background is not None:
+            # where the depth is still the cleared 1.0: no surface
+            ctx.depth_func = "<="
+            bg_vao = self._fullscreen_vao(background)
+            with timer.section("background"):
+                bg_vao.render(moderngl.TRIANGLES, vertices=3)
         self.hdr_fbo.depth_mask = True
         ctx.disable(moderngl.DEPTH_TEST)
         ctx.depth_func = "<"

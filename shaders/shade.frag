@@ -7,6 +7,7 @@
 #include "lib/glint_api.glsl"
 #include "lib/maps.glsl"
 #include "lib/shadow.glsl"
+#include "lib/environment.glsl"
 #include GLINT_METHOD
 
 in vec3 vPosition;
@@ -37,6 +38,7 @@ void main() {
     vec3 dpdy = dFdy(vPosition);
 
     vec3 n = normalize(vNormal);
+    vec3 n_world = n;
     vec3 t = normalize(vTangent - n * dot(n, vTangent));
     vec3 b = cross(n, t);
     mat3 to_local = transpose(mat3(t, b, n));
@@ -82,6 +84,16 @@ void main() {
     float value;
     if (uView == 0) {
         vec3 color = mat.diffuse * INV_PI * radiance * diffuse_cos;
+#ifdef ENVIRONMENT
+        // The environment lights the smooth part of the material: the diffuse
+        // body by its irradiance, and the specular lobe prefiltered at alpha_g
+        // (E[D~] = D_g: the glints' mean), weighted like the glints by the
+        // density map's coverage. The environment's own glints are not drawn:
+        // every glint method counts microdetails toward one light direction,
+        // and an environment is a light from every direction (README).
+        color += mat.diffuse * env_irradiance(n_world);
+        color += env_specular(wo_world, n_world, mat.alpha_g, mat.f0) * mat.coverage;
+#endif
         if (lit && visible > 0.0) {
             vec3 F = fresnel_schlick(mat.f0, dot(wo, wm));
             float G = smith_G2(wo, wi, mat.alpha_g);

@@ -10,6 +10,7 @@ uniform float uExposure;      // stops
 uniform vec2 uViewRange;      // ramp [lo, hi]
 uniform bool uViewLog;        // ramp over log2(value)
 uniform vec3 uBackground;     // where no surface was drawn (linear)
+uniform bool uEnvBackground;  // the background pass drew the environment there (alpha 0, radiance in RGB)
 uniform float uRampPos[5];
 uniform vec3 uRampColor[5];
 
@@ -36,7 +37,7 @@ vec3 ramp(float t) {
 void main() {
     vec4 hdr = texelFetch(uHdr, ivec2(gl_FragCoord.xy), 0);
     vec3 c;
-    if (hdr.a <= 0.0) {
+    if (hdr.a <= 0.0 && !(uEnvBackground && uView == 0)) {
         c = uBackground;
     } else if (uView == 0) {
         c = filmic(max(hdr.rgb, 0.0) * exp2(uExposure));
