@@ -200,11 +200,12 @@ class _DroppingTimer:
     def __init__(self, ctx):
         self.inner = timing.WallTimer(ctx)
         self.samples = self.inner.samples
-        self.n = 0
+        self.n = {}
 
     def section(self, name):
-        self.n += 1
-        if self.n % 2:
+        # every other section of each pass (whatever passes a frame has)
+        self.n[name] = self.n.get(name, 0) + 1
+        if self.n[name] % 2:
             return self.inner.section(name)
         import contextlib
         return contextlib.nullcontext()

@@ -200,8 +200,9 @@ def test_sky_is_finite_non_negative_normalised_and_brighter_toward_the_sun(elev)
     near = (d @ sun > np.cos(np.radians(10))) & (d[..., 2] > 0.05)
     far = (d @ sun < np.cos(np.radians(55))) & (d[..., 2] > 0.05)
     assert lum[near].mean() > 1.5 * lum[far].mean()
-    # the ground: grey albedo 0.2 under a sky of irradiance 1
-    np.testing.assert_allclose(img[-1, 0], [sky.GROUND_ALBEDO / np.pi] * 3, rtol=1e-6)
+    # the ground: grey albedo 0.2 under a sky of irradiance 1 and a sun of SUN_OVER_SKY at elevation e
+    np.testing.assert_allclose(img[-1, 0], [sky.GROUND_ALBEDO / np.pi * (1 + sky.SUN_OVER_SKY * np.sin(e))] * 3,
+                               rtol=1e-6)
 
 
 def test_sky_is_blue_overhead():

@@ -76,7 +76,7 @@ def from_sky(sun_direction, *, where: str, turbidity: float = sky.DEFAULT_TURBID
         raise BadInput(f"{where}: the sky needs a sun direction (a finite non-zero 3-vector), got {sun_direction!r}")
     s = s / np.linalg.norm(s)
     what = {"kind": "sky", "sun": [round(float(c), 7) for c in s], "turbidity": float(turbidity),
-            "size": list(sky.SIZE), "ground": sky.GROUND_ALBEDO}
+            "size": list(sky.SIZE), "ground": sky.GROUND_ALBEDO, "sun_over_sky": sky.SUN_OVER_SKY}
 
     def make():
         rad = sky.sky(s, turbidity)

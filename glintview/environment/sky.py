@@ -17,8 +17,12 @@ direct light). The image is scaled so that the sky's irradiance on an
 upward-facing horizontal surface has luminance 1 (the caller multiplies by
 ``environment.intensity``). Below the horizon is a plain ground, grey with
 albedo ``GROUND_ALBEDO`` = 0.2 (a neutral average of soil, grass and
-pavement, so it tints no body), lit by that same sky only: a uniform
-radiance 0.2 / pi. The model holds for the sun above the horizon; below it
+pavement, so it tints no body), lit by that same sky and by the sun: a
+uniform radiance 0.2 / pi (1 + SUN_OVER_SKY sin h), SUN_OVER_SKY = 6 the sun's
+irradiance at normal incidence over the sky's on a level surface (clear
+days: about 900 over 100 to 150 W/m^2; the shipped scenes' light.intensity
+over environment.intensity is 5 to 6), so the ground seen past a scene's
+edge is not a black band under a bright sun. The model holds for the sun above the horizon; below it
 the sky of a sun on the horizon is dimmed by ``10^(h / 3 degrees)``
 (h < 0 the sun's elevation, about the fall of twilight illuminance, some two
 decades by the end of civil twilight at -6 degrees), never below 1e-6, so
@@ -34,6 +38,7 @@ from glintview.environment import equirect
 DEFAULT_TURBIDITY = 3.0  # a clear sky (Preetham et al.: 2 very clear, 6 hazy)
 TURBIDITY_RANGE = (1.7, 10.0)  # where the fit's zenith luminance and chromaticities stay positive and sane
 GROUND_ALBEDO = 0.2
+SUN_OVER_SKY = 6.0
 SIZE = (256, 512)  # rows, columns: the sky is smooth; 0.7 degrees a texel
 
 # Perez coefficients: (slope in T, constant) for A..E; appendix A.2
@@ -97,7 +102,8 @@ def sky(sun_direction, turbidity: float = DEFAULT_TURBIDITY, size: tuple[int, in
     cos_weight = (2.0 * np.pi / w) * (c[:-1] ** 2 - c[1:] ** 2) / 2.0
     e_up = float(((rgb @ _LUMA) * cos_weight[:, None]).sum())
     rgb *= twilight_factor(elevation) / e_up
-    ground = np.full((h - h // 2, w, 3), GROUND_ALBEDO / np.pi * twilight_factor(elevation))
+    sun = SUN_OVER_SKY * max(float(s[2]), 0.0)
+    ground = np.full((h - h // 2, w, 3), GROUND_ALBEDO / np.pi * (1.0 + sun) * twilight_factor(elevation))
     return np.concatenate([rgb, ground], axis=0).astype(np.float32)
 
 
