@@ -1,5 +1,5 @@
 // Environment light for the smooth part of the material and the background
-// (glintview/environment/, shaders/lib/environment.md). Needs lib/common.glsl
+// (glintview/environment/, shaders/README.md "Environment"). Needs lib/common.glsl
 // (PI) before it. Directions are world space, right-handed, +z up.
 //
 // Equirectangular layout (glintview/environment/equirect.py): a direction at
