@@ -427,6 +427,7 @@ class Renderer:
         for obj in (self.hdr_fbo, self.ldr_fbo, self.hdr, self.ldr, self.depth):
             if obj is not None:
                 obj.release()
+        self.hdr = self.ldr = self.depth = self.hdr_fbo = self.ldr_fbo = None
 
     def _release_shadow(self):
         if self._shadow is not None:

@@ -61,8 +61,10 @@ def test_the_sky_lights_the_body_from_above_and_the_background_is_the_sky(sessio
     body = hdr[..., 3] > 0
     top, bottom = hdr[: SIZE // 3][body[: SIZE // 3]], hdr[2 * SIZE // 3:][body[2 * SIZE // 3:]]
     assert without[body][:, :3].max() < 1e-3
-    # the sky (irradiance 1 on a level surface) lights the upper half more than the lower, which sees the ground
-    assert top[:, :3].mean() > 2.0 * bottom[:, :3].mean() > 0.0
+    # the upper half sees the blue sky, the lower the grey ground (lit by the sky and the sun): both light
+    # the body, the upper half bluer
+    assert top[:, :3].mean() > 0.05 and bottom[:, :3].mean() > 0.05
+    assert (top[:, 2] / top[:, 0]).mean() > 1.5 * (bottom[:, 2] / bottom[:, 0]).mean()
     # behind the sphere: the sky above the horizon is blue-ish, brighter in blue than red
     sky = hdr[:SIZE // 6][~body[:SIZE // 6]][:, :3]
     assert sky.size and np.all(np.isfinite(sky)) and sky[:, 2].mean() > sky[:, 0].mean()

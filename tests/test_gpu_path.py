@@ -61,7 +61,9 @@ def test_forced_gpu_timer_runs_bench_rows_and_drops_each_rows_first_frame(cli, s
     want = timing.GPU_ON_SOFTWARE if software(session) else timing.GPU
     assert doc["meta"]["timer"] == want and {r["timer"] for r in doc["rows"]} == {want}
     for r in doc["rows"]:
-        assert {p: s["samples"] for p, s in r["passes"].items()} == {"depth": 2, "shade": 2, "tonemap": 2}
+        # fullscreen is under the sky: its background pass has a row too
+        assert {p: s["samples"] for p, s in r["passes"].items()} == {"depth": 2, "shade": 2, "background": 2,
+                                                                       "tonemap": 2}
         assert r["untimed"] == 0 and r["warmup"] == 0
     # two rows, two shading programs: each row's first frame (3 passes) is dropped, not only the first row's
     assert timer.dropped >= 2 * 3
@@ -231,7 +233,7 @@ def test_the_viewer_times_scripted_frames_with_the_gpu_timer(tmp_path):
     assert res.returncode == 0, f"stdout:\n{res.stdout}\nstderr:\n{res.stderr}"
     rep = json.loads((tmp_path / "r.json").read_text())
     assert rep["timer_kind"].startswith(timing.GPU)
-    assert set(rep["timings_ms"]["A"]) == {"depth", "shade", "tonemap"}, rep["timings_ms"]
+    assert set(rep["timings_ms"]["A"]) == {"depth", "shade", "background", "tonemap"}, rep["timings_ms"]
 
 
 def test_the_prepared_gpu_run_script():

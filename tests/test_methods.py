@@ -73,4 +73,4 @@ def test_define_switches_make_program_variants():
     assert method_define(cat, "zk16")["P_COVERAGE"] == 1  # the default, count
     shade = [s.defines.get("P_COVERAGE") for s in all_programs(cat) if s.fragment == "shade.frag"
              and "zk16" in s.defines["GLINT_METHOD"]]
-    assert sorted(shade) == [0, 1, 2]  # `check` compiles every variant
+    assert sorted(set(shade)) == [0, 1, 2]  # `check` compiles every variant (and the all-features one)

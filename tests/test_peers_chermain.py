@@ -138,6 +138,7 @@ def test_cell_dictionary_lookup_equals_numpy(session, tmp_path):
                       (float(rng.uniform(0.1, 0.6)), float(rng.uniform(0.1, 0.6))), float(10 ** rng.uniform(4, 12))))
     # one program, the inputs as uniform arrays indexed by the pixel
     body = ("    float dl;\n"
+            "    ch_density = uDensity;  // glint_ndf sets it from g.density\n"
             "    float v = ch_cell_p22(uSlopes[i], uLevels[i], uvec2(uCells[i]), uAlphas[i], dl);\n"
             "    out_ = vec4(v, dl, 0.0, 1.0);")
     decls = (f"uniform vec2 uSlopes[{n}];\nuniform int uLevels[{n}];\nuniform ivec2 uCells[{n}];\n"

@@ -13,7 +13,6 @@ from glintview.shadows import shadow_camera
 SIZE = 128  # the image covers x, y in [-1, 1]: pixel (row, col) at x = -1 + (col + 0.5) / 64
 
 
-@geometry.generator("test_blocker")
 def _blocker(height: float = 0.5, side: float = 0.5):
     """A 2 x 2 ground quad and, ``height`` above its centre, a ``side`` x ``side`` square."""
     ground = geometry.build("quad", {"width": 2.0, "height": 2.0})
@@ -21,6 +20,14 @@ def _blocker(height: float = 0.5, side: float = 0.5):
     lid = mesh_mod.from_arrays(lid.positions + np.array([0.0, 0.0, height], "f4"), lid.normals, lid.tangents,
                                lid.uvs, lid.indices)
     return mesh_mod.merge([ground, lid])
+
+
+@pytest.fixture(autouse=True, scope="module")
+def _blocker_generator():
+    """The test's generator, registered for this module only (the scene reference lists the registry's)."""
+    geometry.generator("test_blocker")(_blocker)
+    yield
+    geometry._GENERATORS.pop("test_blocker", None)
 
 
 def blocker_scene(session, shadows: bool, **values):

@@ -36,6 +36,11 @@ def _other(p, value):
     if p.kind in ("rgb", "vec3"):
         lo, hi = p.lo, p.hi
         return tuple(lo + (hi - lo) * f for f in (0.31, 0.52, 0.27)) if p.kind == "rgb" else (0.5, -1.25, 7.0)
+    if p.kind == "file":  # a keyword, or a file: a preset writes it relative to itself
+        if p.choices:
+            return next(c for c in p.choices if c != value)
+        glitter = str(paths.scenes_root() / "maps" / "dress-glitter.png")
+        return glitter if value != glitter else ""
     raise AssertionError(p.kind)
 
 
