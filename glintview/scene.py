@@ -338,7 +338,7 @@ def resolve_file(p, value, scene_path: Path | None):
     if p.kind != "file" or not value or value in p.choices:
         return value
     base = scene_path.parent if scene_path is not None else Path.cwd()
-    return str((base / value).absolute()) if not os.path.isabs(value) else value
+    return os.path.normpath(os.path.join(base.absolute(), value))  # an absolute value stays itself
 
 
 def _with_probe(scene: Scene) -> Scene:
