@@ -75,7 +75,7 @@ def reference(catalog: Catalog, methods: Iterable[str] | None = None) -> str:
         "|---|---|",
         *[f"| `[{t}]` | {_cell(doc)} |" for t, doc in scene_mod.TABLES.items()],
         "",
-        "A scene has either `[geometry]` (a mesh scene, with at least one `[camera.NAME]`) or `[probe]` "
+        "A scene has either `[geometry]` (a mesh scene: a generator with at least one `[camera.NAME]`, or a mesh file, which gets two framing cameras when it has none) or `[probe]` "
         "(the probe makes its own plane and camera). Every table but those is optional; a parameter left "
         "out takes its default.",
         "",
@@ -91,7 +91,9 @@ def reference(catalog: Catalog, methods: Iterable[str] | None = None) -> str:
         "|---|---|",
         *[f"| `{k}` | {_cell(doc)} |" for k, doc in scene_mod.GEOMETRY_KEYS.items()],
         "",
-        "Meshes are built once per process and cached. The generators and their arguments (TOML "
+        "A generator's mesh is built once per process and cached; a mesh file (`file`: .obj, .gltf, .glb, .ply) "
+        "is cached by its content and that of the files it refers to, so an edited file reloads. "
+        "The generators and their arguments (TOML "
         "integers for `int`, numbers for `float`):",
         "",
     ]
