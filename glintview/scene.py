@@ -220,7 +220,7 @@ def load(path: str | os.PathLike, registry: Registry) -> Scene:
 # so the shape reads where no glint is), the sky around it and shadows from the glint light.
 MESH_FILE_DEFAULTS = {
     "material": {"method": "fpp", "diffuse": 0.18},
-    "environment": {"map": "sky"},
+    "environment": {"map": "sky", "intensity": 0.5},  # the shipped scenes: 0.3 to 0.5 under a light of 1.5 to 3
     "light": {"shadows": True},
 }
 
