@@ -138,4 +138,4 @@ def test_a_scene_file_names_a_map_relative_to_itself(session, tmp_path):
     scene_mod.save(s, session.registry, sub / "p.toml")
     assert 'density_map = "../glitter.png"' in (sub / "p.toml").read_text()
     assert scene_mod.load(sub / "p.toml", session.registry).values["material.density_map"] == \
-        str((sub / ".." / "glitter.png").absolute())
+        str(tmp_path / "glitter.png")
