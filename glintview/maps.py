@@ -97,6 +97,15 @@ class MapTextures:
             self._textures[key] = tex
         return tex
 
+    def sizes(self, values: Mapping[str, object]) -> dict[str, tuple[int, int]]:
+        """(width, height) of each map ``values`` name that has a texture already."""
+        out = {}
+        for spec in active(values):
+            for key, tex in self._textures.items():
+                if key[:2] == (spec.key, str(Path(str(values[spec.key])))):
+                    out[spec.key] = tex.size
+        return out
+
     def bind(self, program: moderngl.Program, values: Mapping[str, object], first_unit: int) -> None:
         for unit, spec in enumerate(active(values), start=first_unit):
             self.texture(spec, str(values[spec.key])).use(location=unit)
