@@ -25,6 +25,10 @@ from glintview.errors import notice
 from glintview.output import atomic_write_bytes
 
 VERSION = 1
+# In-process copies, most recently used last, at most MEMORY_ENTRIES of them: every sun direction is a sky
+# of its own (a few MB), so a light slider dragged under the sky made one per frame, all kept (the viewer
+# soak grew by 17 MB a round; docs/reliability.md). The renderer keeps MAX_ENVIRONMENTS on the GPU.
+MEMORY_ENTRIES = 8
 _memory: dict[str, dict[str, np.ndarray]] = {}
 
 
@@ -41,6 +45,7 @@ def cached(name: str, what: dict, make: Callable[[], dict[str, np.ndarray]], whe
     """The arrays ``make()`` returns, from memory, else the cache folder, else made (and stored)."""
     k = f"{name}-{key(what)}"
     if k in _memory:
+        _memory[k] = _memory.pop(k)  # most recently used last
         return _memory[k]
     path = folder() / f"{k}.npz"
     arrays = None
@@ -65,6 +70,8 @@ def cached(name: str, what: dict, make: Callable[[], dict[str, np.ndarray]], whe
             notice(f"{where}: cannot cache the prefiltered environment in {path.parent} ({e}); "
                    f"it is kept in memory only")
     _memory[k] = arrays
+    while len(_memory) > MEMORY_ENTRIES:
+        del _memory[next(iter(_memory))]
     return arrays
 
 
