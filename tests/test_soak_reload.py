@@ -26,6 +26,8 @@ def test_fifty_saves_valid_and_broken(tmp_path):
     assert len(r.resources) >= 2
     assert r.resources[0][2] == r.resources[-1][2], f"live GL objects changed: {r.resources}"
     assert r.ok
+    assert len(r.details) == len(r.resources) and all("python" in d for d in r.details)
+    assert r.rss_growth_warm is not None
 
 
 def test_the_plan_alternates_and_includes_the_specials(tmp_path):

@@ -1,7 +1,7 @@
 """The viewer soak (issue 14) at its make-test size: a short scripted run of slider moves and drags, method
 switches, A/B toggles, camera moves and preset saves in one viewer under Xvfb.
 
-``make soak`` runs 2400 rounds (about 20 minutes; glintview/soak/viewer.py, docs/reliability.md).
+``make soak`` runs it for 20 minutes (glintview/soak/viewer.py, docs/reliability.md).
 """
 
 import shutil
@@ -22,6 +22,21 @@ def test_a_short_scripted_viewer_run(tmp_path):
     assert len(r.rows) == 3 and all(row[2] and row[3] for row in r.rows)  # memory and GL objects reported
     assert len(r.frame_ms) > 50 and r.median_ms is not None and r.worst
     assert r.gl_growth is not None and r.rss_growth is not None and r.worst_frame_ratio is not None
+    assert r.worst_wall_ratio is not None and len(r.wall_ms) == len(r.frame_ms)
+    # the thread's CPU time of a frame is never more than its wall-clock span (1 ms: the clocks' rounding)
+    walls = {fr: wall for fr, wall, cpu, gcms, acts in r.worst}
+    assert all(cpu <= walls[fr] + 1.0 for fr, wall, cpu, gcms, acts in r.worst)
+    assert r.gc and r.gc["frozen"] > 10000, r.gc  # start-up's objects frozen (glintview/viewer/app.py)
+    assert all("python" in d and "rss_split_kb" in d for d in r.details)
+
+
+def test_a_run_by_time_ends_by_sigterm_with_exit_0(tmp_path):
+    # 30 seconds planned for far more rounds than it can do (the first seconds make the sky's six
+    # positions): the soak closes the viewer by SIGTERM, which ends it as its window's close button does
+    r = viewer.run(0, folder=tmp_path, minutes=0.5, warm=5)
+    assert r.rc == 0, r.stderr
+    assert r.stopped and 0 < r.rounds < r.planned, (r.rounds, r.planned)
+    assert r.rows and r.seconds >= 30
 
 
 def test_the_plan_covers_every_kind_of_action():

@@ -39,3 +39,98 @@ def rss_kb() -> int | None:
     except OSError:
         pass
     return None
+
+
+def python_heap() -> dict:
+    """Python's own share: live objects the collector tracks, pymalloc blocks in use, and (when tracing,
+    e.g. under PYTHONTRACEMALLOC) the bytes tracemalloc sees, with the largest growths since the first call."""
+    import gc
+    import sys
+    import tracemalloc
+
+    out = {"gc_objects": len(gc.get_objects()), "blocks": sys.getallocatedblocks(),
+           "gc_collections": [s["collections"] for s in gc.get_stats()]}
+    if tracemalloc.is_tracing():
+        global _first_snapshot
+        out["traced_kb"] = tracemalloc.get_traced_memory()[0] // 1024
+        snap = tracemalloc.take_snapshot().filter_traces([tracemalloc.Filter(False, tracemalloc.__file__)])
+        if _first_snapshot is None:
+            _first_snapshot = snap
+        else:
+            top = snap.compare_to(_first_snapshot, "lineno")[:12]
+            out["traced_growth"] = [f"{s.size_diff // 1024:+d} KiB, {s.count_diff:+d} blocks: {s.traceback[0]}"
+                                    for s in top]
+    return out
+
+
+_first_snapshot = None
+
+
+def malloc_kb() -> dict | None:
+    """glibc's heap over all its arenas (malloc_info), in KiB: obtained from the system, free in its bins
+    (held, not returned: fragmentation), in use (the difference), and in mmapped chunks; None elsewhere."""
+    import re
+
+    try:
+        libc = ctypes.CDLL(None)
+        libc.open_memstream.restype = ctypes.c_void_p
+        libc.open_memstream.argtypes = [ctypes.POINTER(ctypes.c_char_p), ctypes.POINTER(ctypes.c_size_t)]
+        libc.malloc_info.argtypes = [ctypes.c_int, ctypes.c_void_p]
+        libc.fclose.argtypes = [ctypes.c_void_p]
+        libc.free.argtypes = [ctypes.c_void_p]
+    except (OSError, AttributeError):
+        return None
+    buf, size = ctypes.c_char_p(), ctypes.c_size_t()
+    fp = libc.open_memstream(ctypes.byref(buf), ctypes.byref(size))
+    if not fp:
+        return None
+    libc.malloc_info(0, fp)
+    libc.fclose(fp)
+    xml = ctypes.string_at(buf, size.value).decode("ascii", "replace")
+    libc.free(ctypes.cast(buf, ctypes.c_void_p))
+    tail = xml[xml.rfind("</heap>"):]  # the totals over every arena follow the last heap
+    def total(kind, what="total"):
+        m = re.search(rf'<{what} type="{kind}"(?: count="\d+")? size="(\d+)"', tail)
+        return int(m.group(1)) if m else 0
+
+    system, free = total("current", "system"), total("fast") + total("rest")
+    return {"system": system // 1024, "free": free // 1024, "in_use": (system - free) // 1024,
+            "mmapped": total("mmap") // 1024, "arenas": xml.count("<heap nr=")}
+
+
+def rss_split_kb() -> dict | None:
+    """Resident memory by kind (RssAnon: heaps, JIT code, GL buffers; RssFile: mapped files), in KiB."""
+    out = {}
+    try:
+        with open("/proc/self/status", encoding="ascii") as f:
+            for line in f:
+                if line.startswith(("RssAnon:", "RssFile:", "RssShmem:")):
+                    out[line.split(":")[0][3:].lower()] = int(line.split()[1])
+    except OSError:
+        return None
+    return out
+
+
+def trim() -> bool:
+    """Give the free memory glibc's heaps hold back to the system (malloc_trim(0)); False where there is none."""
+    try:
+        libc = ctypes.CDLL(None)
+        libc.malloc_trim.argtypes = [ctypes.c_size_t]
+        return bool(libc.malloc_trim(0))
+    except (OSError, AttributeError):
+        return False
+
+
+M_MMAP_THRESHOLD = -3
+
+
+def mmap_large_allocations(threshold: int = 1 << 20) -> bool:
+    """Have glibc map every allocation of ``threshold`` bytes or more on its own (mallopt M_MMAP_THRESHOLD,
+    which also stops glibc raising the threshold after each large free), so a large array (an image, a
+    sky) goes back to the system when freed instead of leaving a hole in a heap; False where there is none."""
+    try:
+        libc = ctypes.CDLL(None)
+        libc.mallopt.argtypes = [ctypes.c_int, ctypes.c_int]
+        return bool(libc.mallopt(M_MMAP_THRESHOLD, threshold))
+    except (OSError, AttributeError):
+        return False

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import re
 import shutil
 import subprocess
@@ -39,6 +40,7 @@ SPECIAL_EVERY = 25  # cycles between a delete/restore and an include cycle
 SHADER, INCLUDE, OTHER = "glints/smooth.glsl", "lib/beckmann.glsl", "lib/material.glsl"
 ANCHOR = "beckmann_D(g.wm, g.alpha_g)"
 BROKEN = "\nthis line is not glsl;\n"
+WARM_FRACTION = 10  # the first tenth of the saves is the warm-up of the memory figure
 
 
 @dataclass
@@ -97,6 +99,7 @@ class Result:
     unlocated: list = field(default_factory=list)  # failed rebuilds naming no file:line of the saved file
     resources: list = field(default_factory=list)  # (saves so far, rss_kb, gl objects total)
     stderr: str = ""
+    details: list = field(default_factory=list)  # each report's "resources": memory by kind, heaps, Python's
 
     @property
     def ok(self) -> bool:
@@ -110,9 +113,21 @@ class Result:
         rss = [r[1] for r in self.resources if r[1]]
         return rss[-1] / rss[0] - 1.0 if len(rss) > 1 else None
 
+    @property
+    def warm_index(self) -> int:
+        """The first report after the warm-up: a tenth of the saves (the first programs, caches, arenas)."""
+        return next((i for i, r in enumerate(self.resources) if r[0] >= self.saves // WARM_FRACTION), 0)
+
+    @property
+    def rss_growth_warm(self) -> float | None:
+        """Resident memory after the last save over that after the warm-up, minus 1."""
+        rss = [r[1] for r in self.resources[self.warm_index:] if r[1]]
+        return rss[-1] / rss[0] - 1.0 if len(rss) > 1 else None
+
 
 def run(saves: int, size: str = "400x300", folder: str | Path | None = None, progress=None,
-        special_every: int = SPECIAL_EVERY) -> Result:
+        special_every: int = SPECIAL_EVERY, plain_heap: bool = False) -> Result:
+    """``plain_heap``: the viewer without its heap settings (glintview/viewer/app.py), to measure them."""
     xvfb = shutil.which("xvfb-run")
     if xvfb is None:
         raise RuntimeError("xvfb-run is not installed (Debian packages xvfb and xauth)")
@@ -129,7 +144,10 @@ def run(saves: int, size: str = "400x300", folder: str | Path | None = None, pro
                "--set", "material.method=smooth", "--shaders", str(shaders), "--script", "script.json",
                "--timeout", str(max(120, 3 * len(made)))]
         t0 = time.perf_counter()
-        p = subprocess.Popen(cmd, cwd=d, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        env = {**os.environ, "GLINTVIEW_CACHE_DIR": str(d / "cache")}
+        if plain_heap:
+            env["GLINTVIEW_VIEWER_PLAIN_HEAP"] = "1"
+        p = subprocess.Popen(cmd, cwd=d, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
         while p.poll() is None:
             time.sleep(1.0)
             if progress is not None:
@@ -144,19 +162,21 @@ def run(saves: int, size: str = "400x300", folder: str | Path | None = None, pro
 def _check(d: Path, made: list[Save], rc: int, seconds: float, stderr: str) -> Result:
     events: dict[tuple, dict] = {}
     resources = []
+    details = []
     edits = []
     for f in sorted(d.glob("report-*.json")):
         rep = json.loads(f.read_text())
         for e in rep["reloads"]:
             if "glints/smooth.glsl" in e["program"]:
                 events[(e["when"], e["program"])] = e
-        edits = rep.get("script_edits") or edits
+        edits += rep.get("script_edits") or []  # each report holds the edits since the previous one
         res = rep.get("resources") or {}
         resources.append((int(f.stem.split("-")[1]), res.get("rss_kb"), (res.get("gl_objects") or {}).get("total")))
+        details.append(res)
     ordered = sorted(events.values(), key=lambda e: e["when"])
     saves = [e for e in edits if e[2] == "edit"]
     r = Result(saves=len(made), seconds=seconds, rc=rc, events=len(ordered), resources=resources,
-               stderr=stderr[-2000:])
+               stderr=stderr[-2000:], details=details)
     # each save's rebuilds: the events between it and the next save
     times = [e[0] for e in saves] + [float("inf")]
     for i, s in enumerate(made):
@@ -176,9 +196,17 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m glintview.soak.reload", description=__doc__.split("\n\n")[0])
     ap.add_argument("--saves", type=int, default=1000)
     ap.add_argument("--special-every", type=int, default=SPECIAL_EVERY)
+    ap.add_argument("--plain-heap", action="store_true",
+                    help="the viewer without gc.freeze and its glibc settings (to measure what they do)")
     args = ap.parse_args(argv)
-    r = run(args.saves, progress=lambda s: print(s, file=sys.stderr), special_every=args.special_every)
-    print(json.dumps({k: v for k, v in r.__dict__.items() if k != "stderr"}, indent=1))
+    r = run(args.saves, progress=lambda s: print(s, file=sys.stderr), special_every=args.special_every,
+            plain_heap=args.plain_heap)
+    print(json.dumps({k: v for k, v in r.__dict__.items() if k not in ("stderr", "details")}, indent=1))
+    for (n, rss, gl), d in zip(r.resources, r.details):
+        m, py = d.get("malloc_kb") or {}, d.get("python") or {}
+        print(f"saves {n}: rss {rss} KiB, GL {gl}, glibc in use {m.get('in_use')} free {m.get('free')} KiB, "
+              f"Python blocks {py.get('blocks')}")
+    print(f"resident memory {r.rss_growth} from the first report, {r.rss_growth_warm} after the warm-up")
     print(f"{r.saves} saves in {r.seconds:.0f} s: {r.events} rebuilds, {len(r.mismatched)} with the wrong outcome, "
           f"{len(r.unlocated)} failures without file:line; ok: {r.ok}")
     if r.rc:

@@ -9,17 +9,26 @@ preset saved (and every tenth round loaded back). The viewer reports every
 REPORT_EVERY rounds: resident memory, live GL objects, and its own CPU time
 per frame (the Python and UI work outside GL, over its last 1000 frames).
 
-Checked after the warm-up (every method on both sides, and the first fifth of the rounds): resident
-memory and live GL objects grow under 1% from the first report after the
+Checked after the warm-up (every method on both sides, and the first fifth of the rounds, or of the
+time): resident memory and live GL objects grow under 1% from the first report after the
 warm-up to the last, and no frame's CPU time is over 10 times the median.
 
+A run by time (``minutes``; ``make soak``: 20) plans more rounds than it
+can do and closes the viewer by SIGTERM when the time is up (the viewer
+closes as by its window's close button, exit 0); its report is per period
+(a minute) of the run. Each report also carries the collector's pauses per
+frame (a slow frame is told from a collection), resident memory by kind,
+glibc's heaps and Python's objects (glintview/soak/live.py).
+
     python -m glintview.soak.viewer --rounds 600
+    python -m glintview.soak.viewer --minutes 20
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -29,7 +38,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 REPORT_EVERY = 5  # rounds
-SLIDERS = ("material.density", "material.roughness", "light.elevation")
+SLIDERS = ("material.density", "material.roughness")
+# The light moves between LIGHT_STOPS positions (elevation and azimuth together), as a user's light comes
+# back to where it was: the snow scene's sky is made per sun direction and cached on disk (a few MB
+# each, glintview/environment/cache.py), so a light at a new place every round would write a new file
+# every round (the soak's own cache folder: docs/reliability.md).
+LIGHT_STOPS = 6  # with the scene's own light, 7 skies: within the cache's 8 in memory
 
 
 def plan(rounds: int, methods: list[str]) -> list[dict]:
@@ -38,7 +52,11 @@ def plan(rounds: int, methods: list[str]) -> list[dict]:
         for i, key in enumerate(SLIDERS):
             actions.append({"do": "slider", "key": key, "position": round((0.13 + 0.37 * r + 0.29 * i) % 1.0, 4)})
             actions.append({"do": "wait_frames", "n": 1})
-        actions.append({"do": "drag", "key": "light.azimuth", "position": round((0.71 * r) % 1.0, 4)})
+        stop = (r * 3) % LIGHT_STOPS
+        actions.append({"do": "slider", "key": "light.elevation", "position": round((stop + 0.5) / LIGHT_STOPS, 4)})
+        actions.append({"do": "slider", "key": "light.azimuth", "position": round((stop + 0.25) / LIGHT_STOPS, 4)})
+        actions.append({"do": "wait_frames", "n": 1})
+        actions.append({"do": "drag", "key": "material.density", "position": round((0.71 * r) % 1.0, 4)})
         actions.append({"do": "set", "key": "material.method", "value": methods[r % len(methods)]})
         on = r % 2 == 1
         actions.append({"do": "compare", "on": on})
@@ -63,14 +81,26 @@ def plan(rounds: int, methods: list[str]) -> list[dict]:
 
 @dataclass
 class Result:
-    rounds: int
+    rounds: int  # rounds done (the last report's)
     seconds: float
     rc: int
     warm_round: int
-    rows: list = field(default_factory=list)  # (round, frame, rss_kb, gl objects, cpu median ms, cpu max ms)
-    worst: list = field(default_factory=list)  # the slowest frames after the warm-up, with their actions
-    frame_ms: list = field(default_factory=list)  # CPU ms of every frame after the warm-up (reports left out)
+    rows: list = field(default_factory=list)  # (round, frame, rss_kb, gl objects, cpu median ms, cpu max ms, seconds)
+    # the slowest frames after the warm-up by the thread's CPU time and by the wall clock:
+    # (frame, wall ms, thread CPU ms, the collector's ms, actions)
+    worst: list = field(default_factory=list)
+    worst_wall: list = field(default_factory=list)
+    frame_ms: list = field(default_factory=list)  # thread CPU ms of every frame after the warm-up (reports left out)
+    wall_ms: list = field(default_factory=list)  # the same frames' spans by the wall clock
     stderr: str = ""
+    planned: int = 0  # rounds in the script
+    minutes: float | None = None  # the run's length by time, if it was one
+    stopped: bool = False  # ended by SIGTERM at the time limit (not by the script's end)
+    details: list = field(default_factory=list)  # each report's resources (memory by kind, heaps, Python's)
+    gc: dict = field(default_factory=dict)  # the collector's pauses over the whole run (the last report)
+    gc_in_slow: float = 0.0  # of the frames over 10x the median after the warm-up, the share a collection was in
+    cache_kb: int = 0  # the run's cache folder at its end
+    phases: dict = field(default_factory=dict)  # frame -> the thread's ms by phase, for each report's slowest
 
     def _warm(self):
         return [r for r in self.rows if r[0] >= self.warm_round] or self.rows[-1:]
@@ -87,6 +117,7 @@ class Result:
 
     @property
     def median_ms(self):
+        """The median frame's CPU time (the viewer thread's, outside GL work)."""
         import statistics
 
         return statistics.median(self.frame_ms) if self.frame_ms else None
@@ -96,13 +127,68 @@ class Result:
         return max(self.frame_ms) / self.median_ms if self.frame_ms and self.median_ms else None
 
     @property
+    def median_wall_ms(self):
+        import statistics
+
+        return statistics.median(self.wall_ms) if self.wall_ms else None
+
+    @property
+    def worst_wall_ratio(self):
+        return max(self.wall_ms) / self.median_wall_ms if self.wall_ms and self.median_wall_ms else None
+
+    @property
     def ok(self) -> bool:
         return (self.rc == 0 and self.rss_growth is not None and self.rss_growth < 0.01
                 and self.gl_growth is not None and self.gl_growth < 0.01 and (self.worst_frame_ratio or 0) <= 10)
 
+    def periods(self, every_s: float = 60.0) -> list:
+        """The rows at the end of each period of ``every_s`` seconds (and the last row)."""
+        out, mark = [], every_s
+        for i, r in enumerate(self.rows):
+            if r[6] >= mark or i == len(self.rows) - 1:
+                out.append((i, r))
+                while mark <= r[6]:
+                    mark += every_s
+        return out
 
-def run(rounds: int, folder=None, progress=None, size: str = "480x320", warm: int | None = None) -> Result:
-    """``warm``: the rounds of the warm-up (default: every method on both sides, and a fifth of the run)."""
+
+ROUNDS_PER_MINUTE = 400  # a run by time plans this many rounds a minute (llvmpipe, 2 cores: about 175 done)
+
+
+def _children(pid: int) -> list[int]:
+    try:
+        with open(f"/proc/{pid}/task/{pid}/children", encoding="ascii") as f:
+            return [int(x) for x in f.read().split()]
+    except OSError:
+        return []
+
+
+def viewer_pid(root: int) -> int | None:
+    """The viewer's own process under xvfb-run (whose child runs it): the descendant running glintview."""
+    todo = [root]
+    while todo:
+        pid = todo.pop()
+        try:
+            cmd = Path(f"/proc/{pid}/cmdline").read_bytes().split(b"\0")
+        except OSError:
+            cmd = []
+        # the interpreter running ``-m glintview ... view`` (xvfb-run's own shell has the same arguments)
+        if cmd and Path(os.fsdecode(cmd[0])).name.startswith("python") and b"glintview" in cmd and b"view" in cmd:
+            return pid
+        todo += _children(pid)
+    return None
+
+
+def run(rounds: int, folder=None, progress=None, size: str = "480x320", warm: int | None = None,
+        minutes: float | None = None, plain_heap: bool = False) -> Result:
+    """``rounds`` of the script, or with ``minutes`` a run of that length (the script planned long enough,
+    the viewer closed by SIGTERM when the time is up; ``rounds`` then only sets the least planned).
+    ``warm``: the rounds of the warm-up (default: every method on both sides, and a fifth of the run,
+    by rounds or, with ``minutes``, by time). ``plain_heap``: the viewer without its heap settings
+    (glintview/viewer/app.py), to measure what they do."""
+    import os
+    import signal
+
     xvfb = shutil.which("xvfb-run")
     if xvfb is None:
         raise RuntimeError("xvfb-run is not installed (Debian packages xvfb and xauth)")
@@ -110,65 +196,125 @@ def run(rounds: int, folder=None, progress=None, size: str = "480x320", warm: in
     from glintview.registry import catalog
 
     methods = catalog(paths.shaders_root()).method_names
-    # warm-up: every method on both sides, and a fifth of the run (program variants a slider reaches, caches)
-    warm = max(len(methods) * 2, rounds // 5) if warm is None else warm
-    warm = -(-warm // REPORT_EVERY) * REPORT_EVERY
+    planned = max(rounds, int(ROUNDS_PER_MINUTE * minutes)) if minutes else rounds
+    limit_s = 60.0 * minutes if minutes else None
     with tempfile.TemporaryDirectory(dir=folder) as d:
         d = Path(d)
         (d / "presets").mkdir()
-        (d / "script.json").write_text(json.dumps(plan(rounds, methods)))
+        (d / "script.json").write_text(json.dumps(plan(planned, methods)))
+        timeout = max(300, 20 * planned) if not minutes else int(limit_s + 600)
         cmd = [xvfb, "-a", "-s", "-screen 0 1024x768x24", sys.executable, "-m", "glintview", "--debug", "view",
                "snow", "--size", size, "--panel-width", "220", "--render-scale", "0.5", "--no-continuous",
-               "--script", "script.json", "--timeout", str(max(300, 20 * rounds))]
-        t0 = time.perf_counter()
-        p = subprocess.Popen(cmd, cwd=d, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+               "--script", "script.json", "--timeout", str(timeout)]
+        t0, wall0 = time.perf_counter(), time.time()
+        # the run's own cache folder (skies, method textures): made in the warm-up, gone with the run
+        env = {**os.environ, "GLINTVIEW_CACHE_DIR": str(d / "cache")}
+        if plain_heap:
+            env["GLINTVIEW_VIEWER_PLAIN_HEAP"] = "1"
+        p = subprocess.Popen(cmd, cwd=d, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+        # drain the pipes as the run goes (a long run's output must not fill them and stall the viewer)
+        import threading
+
+        outs: dict[str, str] = {}
+        readers = [threading.Thread(target=lambda k, f: outs.__setitem__(k, f.read()), args=(k, f), daemon=True)
+                   for k, f in (("out", p.stdout), ("err", p.stderr))]
+        for t in readers:
+            t.start()
+        stopped = False
         while p.poll() is None:
             time.sleep(2.0)
+            elapsed = time.perf_counter() - t0
+            if limit_s is not None and elapsed >= limit_s and not stopped:
+                pid = viewer_pid(p.pid)
+                if pid is not None:
+                    os.kill(pid, signal.SIGTERM)  # the viewer closes as by its window's close button
+                    stopped = True
             if progress is not None:
                 n = len(list(d.glob("report-*.json")))
-                progress(f"viewer: {n * REPORT_EVERY} of {rounds} rounds, {time.perf_counter() - t0:.0f} s")
-        _, err = p.communicate()
-        res = Result(rounds, time.perf_counter() - t0, p.returncode, warm, stderr=err[-2000:])
+                progress(f"viewer: {n * REPORT_EVERY} of {planned if not minutes else '(by time)'} rounds, "
+                         f"{elapsed:.0f} s" + (f" of {limit_s:.0f}" if limit_s else ""))
+        for t in readers:
+            t.join(timeout=30)
+        cache_kb = sum(f.stat().st_size for f in (d / "cache").rglob("*") if f.is_file()) // 1024 \
+            if (d / "cache").exists() else 0
+        err = outs.get("err", "")
+        res = Result(0, time.perf_counter() - t0, p.returncode, 0, stderr=err[-2000:], planned=planned,
+                     minutes=minutes, stopped=stopped, cache_kb=cache_kb)
         frames: dict[int, float] = {}
+        threads: dict[int, float] = {}
+        gcs: dict[int, float] = {}
         log: list[str] = []
         for f in sorted(d.glob("report-*.json")):
             rep = json.loads(f.read_text())
             last = rep.get("cpu_ms_last") or []
-            frames.update({rep["frame"] - len(last) + i: ms for i, ms in enumerate(last)})
-            log = rep.get("script_log") or log
+            first = rep["frame"] - len(last)
+            frames.update({first + i: ms for i, ms in enumerate(last)})
+            q = rep.get("thread_ms_last") or []
+            threads.update({rep["frame"] - len(q) + i: ms for i, ms in enumerate(q)})
+            g = rep.get("gc_ms_last") or []
+            gcs.update({rep["frame"] - len(g) + i: ms for i, ms in enumerate(g)})
+            log += rep.get("script_log") or []  # each report holds the log since the previous one
             rs = rep.get("resources") or {}
             cpu = (rep.get("cpu") or {}).get("cpu_ms") or {}
             res.rows.append((int(f.stem.split("-")[1]), rep.get("frame"), rs.get("rss_kb"),
-                             (rs.get("gl_objects") or {}).get("total"), cpu.get("median"), cpu.get("max")))
-        res.worst, res.frame_ms = worst_frames(frames, log, res.rows, warm)
+                             (rs.get("gl_objects") or {}).get("total"), cpu.get("median"), cpu.get("max"),
+                             f.stat().st_mtime - wall0))
+            res.details.append(rs)
+            res.gc = rep.get("gc") or res.gc
+            res.phases.update({x["frame"]: x for x in rep.get("slow_phases") or []})
+        res.rounds = res.rows[-1][0] if res.rows else 0
+        if warm is None:
+            warm = max(len(methods) * 2, res.rounds // 5)
+            if minutes:  # a fifth of the time
+                warm = max(len(methods) * 2, next((r[0] for r in res.rows if r[6] >= limit_s / 5), warm))
+        res.warm_round = -(-warm // REPORT_EVERY) * REPORT_EVERY
+        res.worst, kept = worst_frames(threads, log, res.rows, res.warm_round, gcs=gcs, walls=frames)
+        res.worst_wall, _ = worst_frames(frames, log, res.rows, res.warm_round, gcs=gcs, walls=frames,
+                                         threads=threads)
+        res.frame_ms = [threads[fr] for fr in kept]
+        res.wall_ms = [frames[fr] for fr in kept if fr in frames]
+        if res.wall_ms and res.median_wall_ms:
+            slow = [fr for fr in kept if frames.get(fr, 0) > 10 * res.median_wall_ms]
+            res.gc_in_slow = sum(1 for fr in slow if gcs.get(fr, 0) > 0) / len(slow) if slow else 0.0
         return res
 
 
-def worst_frames(frames: dict[int, float], log: list[str], rows, warm: int, n: int = 8):
-    """The slowest frames after the warm-up, (frame, ms, the script actions done in it), and the CPU times
-    of every frame after the warm-up except those that wrote a report (the measurement itself)."""
+def worst_frames(frames: dict[int, float], log: list[str], rows, warm: int, n: int = 8, gcs=None, walls=None,
+                 threads=None):
+    """The slowest frames by ``frames`` (ms per frame) after the warm-up, as (frame, wall ms, thread CPU ms,
+    the collector's ms, the script actions done in it), and the frames after the warm-up except those that
+    wrote a report (the measurement itself)."""
+    gcs, walls, threads = gcs or {}, walls or {}, threads or frames
     start = next((r[1] for r in rows if r[0] >= warm), 0) or 0
     done: dict[int, list[str]] = {}
     for line in log:
         head, _, what = line.partition(": ")
         if head.startswith("frame "):
             done.setdefault(int(head.split()[1]), []).append(what.replace(" done", ""))
-    kept = {fr: ms for fr, ms in frames.items() if fr >= start and "report" not in done.get(fr, [])}
-    late = sorted(((ms, fr) for fr, ms in kept.items()), reverse=True)[:n]
-    return [(fr, round(ms, 2), done.get(fr, [])) for ms, fr in late], list(kept.values())
+    kept = [fr for fr in sorted(frames) if fr >= start and "report" not in done.get(fr, [])]
+    late = sorted(kept, key=lambda fr: frames[fr], reverse=True)[:n]
+    return [(fr, round(walls.get(fr, frames[fr]), 2), round(threads.get(fr, frames[fr]), 2),
+             round(gcs.get(fr, 0.0), 2), done.get(fr, [])) for fr in late], kept
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m glintview.soak.viewer", description=__doc__.split("\n\n")[0])
     ap.add_argument("--rounds", type=int, default=100)
+    ap.add_argument("--minutes", type=float, default=None, help="a run by time (the rounds then planned to fill it)")
+    ap.add_argument("--plain-heap", action="store_true",
+                    help="the viewer without gc.freeze and its glibc settings (to measure what they do)")
     args = ap.parse_args(argv)
-    r = run(args.rounds, progress=lambda s: print(s, file=sys.stderr))
+    r = run(args.rounds, progress=lambda s: print(s, file=sys.stderr), minutes=args.minutes, plain_heap=args.plain_heap)
     for row in r.rows:
         print(row)
     for w in r.worst:
         print("slow frame", w)
+    for w in r.worst_wall:
+        print("slow frame by the wall clock", w)
+    print("gc", r.gc, "share of frames over 10x the median wall time with a collection in them", r.gc_in_slow)
     print(f"{r.rounds} rounds in {r.seconds:.0f} s, exit {r.rc}; after round {r.warm_round}: memory "
-          f"{r.rss_growth}, GL objects {r.gl_growth}, worst frame / median {r.worst_frame_ratio} (median {r.median_ms} ms over {len(r.frame_ms)} frames); ok {r.ok}")
+          f"{r.rss_growth}, GL objects {r.gl_growth}, worst frame / median {r.worst_frame_ratio} (median {r.median_ms} ms "
+          f"over {len(r.frame_ms)} frames; wall clock {r.worst_wall_ratio}, median {r.median_wall_ms}); ok {r.ok}")
     if r.rc:
         print(r.stderr, file=sys.stderr)
     return 0 if r.ok else 1

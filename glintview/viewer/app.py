@@ -11,10 +11,13 @@ ends the loop: the last good image stays and the panel shows why.
 
 from __future__ import annotations
 
+import gc
 import hashlib
 import json
+import signal
 import sys
 import time
+from collections import deque
 from dataclasses import replace
 from pathlib import Path
 
@@ -36,6 +39,63 @@ FONT_SIZE = 15.0
 
 def _ignore(*args) -> None:
     """A glfw callback that drops the event."""
+
+
+class SlowPhases:
+    """The slowest frames since the last report, each with its thread time by phase (ms)."""
+
+    PHASES = ("poll and inputs", "script", "panel", "viewport and imgui render", "after GL")
+
+    def __init__(self, keep: int = 12):
+        self.keep = keep
+        self._frames: list[tuple[float, int, tuple]] = []
+
+    def note(self, frame: int, ms: float, phases: tuple) -> None:
+        import heapq
+
+        item = (ms, frame, tuple(round(x, 3) for x in phases))
+        if len(self._frames) < self.keep:
+            heapq.heappush(self._frames, item)
+        elif ms > self._frames[0][0]:
+            heapq.heapreplace(self._frames, item)
+
+    def take(self) -> list:
+        out = [{"frame": f, "ms": round(ms, 3), **dict(zip(self.PHASES, ph))}
+               for ms, f, ph in sorted(self._frames, reverse=True)]
+        self._frames = []
+        return out
+
+
+class GcClock:
+    """The collector's pauses (gc.callbacks), per frame and in all, so a slow frame can be told from a collection."""
+
+    def __init__(self):
+        self._t0: float | None = None
+        self.frame_ms = 0.0  # in the frame being run
+        self.ms: deque[float] = deque(maxlen=1000)  # per frame, alongside FrameClock.cpu_ms
+        self.count = [0, 0, 0]
+        self.total_ms = [0.0, 0.0, 0.0]
+        self.max_ms = [0.0, 0.0, 0.0]
+
+    def __call__(self, phase: str, info: dict) -> None:
+        if phase == "start":
+            self._t0 = time.perf_counter()
+        elif self._t0 is not None:
+            ms = (time.perf_counter() - self._t0) * 1e3
+            g = info.get("generation", 2)
+            self.count[g] += 1
+            self.total_ms[g] += ms
+            self.max_ms[g] = max(self.max_ms[g], ms)
+            self.frame_ms += ms
+            self._t0 = None
+
+    def end_frame(self) -> None:
+        self.ms.append(self.frame_ms)
+        self.frame_ms = 0.0
+
+    def summary(self) -> dict:
+        return {"collections": list(self.count), "total_ms": [round(x, 3) for x in self.total_ms],
+                "max_ms": [round(x, 3) for x in self.max_ms], "frozen": gc.get_freeze_count()}
 
 
 def run(opts: Options) -> int:
@@ -67,6 +127,11 @@ class Viewer:
         self.view_rect = (0, 0, 1, 1)
         self.render_count = 0  # scene renders so far (new timer samples)
         self.recorder = Recorder(prepared.scene.name)  # Shift+R: the view into a video (viewer/record.py)
+        self.gc_clock = GcClock()
+        self.thread_ms: deque[float] = deque(maxlen=1000)  # per frame, as clock.cpu_ms, in thread CPU time
+        self.phases = SlowPhases()
+        self._stop = False  # SIGTERM: close as the window's close button does
+        self._old_sigterm = None
 
     # ============================================================ setup
     def _open(self) -> None:
@@ -162,14 +227,41 @@ class Viewer:
         if getattr(self, "window", None) is not None:
             self.glfw.destroy_window(self.window)
             self.glfw.terminate()
+        if self.gc_clock in gc.callbacks:
+            gc.callbacks.remove(self.gc_clock)
+        if self._old_sigterm is not None:
+            signal.signal(signal.SIGTERM, self._old_sigterm)
+            self._old_sigterm = None
 
     # ============================================================ loop
     def run(self) -> int:
         try:
+            if not _plain_heap():
+                _tune_heap()
             self._open()
+            self._settle()
             return self._loop()
         finally:
             self._close()
+
+    def _settle(self) -> None:
+        """After start-up: time the collector, freeze what start-up made, close on SIGTERM.
+
+        Start-up leaves some 100,000 objects the collector tracks (modules, imgui's and moderngl's
+        wrappers, the catalog, a script's actions) that live as long as the process; without
+        gc.freeze() every full collection walks all of them again (measured in docs/reliability.md).
+        """
+        gc.callbacks.append(self.gc_clock)
+        if not _plain_heap():
+            gc.collect()
+            gc.freeze()
+        try:
+            self._old_sigterm = signal.signal(signal.SIGTERM, self._on_sigterm)
+        except ValueError:  # not the main thread: no handler
+            self._old_sigterm = None
+
+    def _on_sigterm(self, signum, frame) -> None:
+        self._stop = True
 
     def _loop(self) -> int:
         glfw, imgui = self.glfw, self.imgui
@@ -182,36 +274,45 @@ class Viewer:
                 glfw.wait_events_timeout(self.reloader.interval)  # sleep until input or the next reload poll
             else:
                 glfw.poll_events()
-            if glfw.window_should_close(self.window):
+            if glfw.window_should_close(self.window) or self._stop:
                 break
-            tp = time.perf_counter()
+            tp, tq = time.perf_counter(), time.thread_time()
             reloaded = self.reloader.poll()
-            poll_s = time.perf_counter() - tp
+            poll_s, poll_q = time.perf_counter() - tp, time.thread_time() - tq
             news = (self.backend.events, self.reloader.news)
             if idle and not reloaded and news == seen:
                 self.clock.pause()
                 continue  # nothing happened: the picture on screen is still right
             seen = news
-            t0 = time.perf_counter()
+            t0, q0 = time.perf_counter(), time.thread_time()
             if reloaded:
+                # a rebuild frees the old programs' compiler and JIT memory in small pieces that glibc
+                # keeps in its arenas; give them back (measured in docs/reliability.md: hot reload)
+                if not _plain_heap():
+                    _trim_heap()
                 for t in self.timers.values():
                     t.discard()  # the first frame after a compile is unreliable on any timer (docs/platform.md)
             else:
                 t0 -= poll_s  # an ordinary poll (a few stat calls) is the viewer's own CPU time
+                q0 -= poll_q
             self.backend.process_inputs()
+            qa = time.thread_time()
             if self.runner is not None:
                 self.runner.step(self.frame)
+            qb = time.thread_time()
             imgui.new_frame()
             panel_rect, view_rect, fb = self._layout()
             self.panel.draw(panel_rect)
+            qc = time.thread_time()
             interacting = self._viewport_input(view_rect) or self.panel.widgets.active
             imgui.render()
+            qd = time.thread_time()
             now = time.monotonic()
             self._maybe_follow_probe()
             self._key = (self.model.revision, self.orbit, self._viewport_px, self.reloader.generation)
             dirty = self._key != self._rendered_key
             full_pixels = self._viewport_px[0] * self._viewport_px[1]
-            cpu_s = time.perf_counter() - t0
+            cpu_s, cpu_q = time.perf_counter() - t0, time.thread_time() - q0
             # a reload's first image comes at the drag resolution (fast), refined right after
             scale = self.refiner.decide(now, dirty, interacting, full_pixels, quick=reloaded)
             if self.recorder.active:
@@ -226,7 +327,7 @@ class Viewer:
             self.clock.gl_submit_ms.append((time.perf_counter() - t2) * 1e3)
             self.presenter.to_screen(fb)
             glfw.swap_buffers(self.window)
-            t3 = time.perf_counter()
+            t3, q3 = time.perf_counter(), time.thread_time()
             if rendered:
                 self.reloader.presented(refined=not self.refiner.coarse)
                 self.clock.rendered()
@@ -238,7 +339,16 @@ class Viewer:
                 if rendered:
                     t.frame_end()
             cpu_s += time.perf_counter() - t3  # bookkeeping after the GL work of the frame
+            cpu_q += time.thread_time() - q3
             self.clock.cpu_ms.append(cpu_s * 1e3)
+            # the same spans in this thread's CPU time: what the wall clock adds to it is time the thread
+            # waited (a disk's fsync, the scheduler giving the core to another process), not work
+            self.thread_ms.append(cpu_q * 1e3)
+            # where the thread's time went, for the slowest frames of a report: poll and inputs, the
+            # script's actions, the panel, the viewport and imgui's render, the bookkeeping after GL
+            self.phases.note(self.frame, cpu_q * 1e3, ((qa - q0) * 1e3, (qb - qa) * 1e3, (qc - qb) * 1e3,
+                                                       (qd - qc) * 1e3, (time.thread_time() - q3) * 1e3))
+            self.gc_clock.end_frame()
             self._write_screenshots()
             self.clock.tick()
             self._calm = 0 if (interacting or rendered or imgui.get_io().mouse_delta.x or imgui.get_io().mouse_delta.y) else self._calm + 1
@@ -531,17 +641,58 @@ class Viewer:
             "timings_ms": {s: {n: median(t.samples[n]) for n in list(t.samples)} for s, t in self.timers.items()},
             "cpu": self.clock.summary(),
             "cpu_ms_last": list(self.clock.cpu_ms),  # per frame, the last one frame - 1
+            "gc_ms_last": list(self.gc_clock.ms),  # the collector's pauses in those frames
+            "thread_ms_last": list(self.thread_ms),  # the spans of cpu_ms_last in the thread's CPU time
+            "slow_phases": self.phases.take(),
+            "gc": self.gc_clock.summary(),
             "refine": self.refiner.status(),
             "camera": {"preset": self.camera_name, **{k: v for k, v in vars(self.orbit.camera()).items() if k != "name"}},
-            "script_log": self.runner.log if self.runner else [],
-            "script_edits": self.runner.edits if self.runner else [],
+            # the script's log and edits since the previous report (each report takes its share, so a
+            # long run does not hold all of them: the soaks join the reports' shares)
+            "script_log": self._take(self.runner.log) if self.runner else [],
+            "script_edits": self._take(self.runner.edits) if self.runner else [],
             "resources": _resources(),
         }
         atomic_write_bytes(path, json.dumps(data, indent=1, default=str).encode("utf-8"))
+
+
+    @staticmethod
+    def _take(items: list) -> list:
+        out = list(items)
+        items.clear()
+        return out
+
+
+PLAIN_HEAP = "GLINTVIEW_VIEWER_PLAIN_HEAP"
+
+
+def _plain_heap() -> bool:
+    """``GLINTVIEW_VIEWER_PLAIN_HEAP=1``: none of the heap settings below (gc.freeze, malloc_trim after a
+    rebuild, large allocations mapped on their own), so that the soaks can measure what they do
+    (``python -m glintview.soak.viewer --plain-heap``; docs/reliability.md)."""
+    import os
+
+    return os.environ.get(PLAIN_HEAP, "") not in ("", "0")
+
+
+def _trim_heap() -> None:
+    from glintview.soak import live
+
+    live.trim()
+
+
+def _tune_heap() -> None:
+    """Large allocations mapped on their own (glintview/soak/live.py): the viewer's images, skies and
+    readbacks come and go at a few MB each; in glibc's heaps they left holes that grew the process
+    (measured in docs/reliability.md: the viewer soak)."""
+    from glintview.soak import live
+
+    live.mmap_large_allocations()
 
 
 def _resources() -> dict:
     """Live GL objects and resident memory (glintview/soak/live.py), for soaks of a long run."""
     from glintview.soak import live
 
-    return {"rss_kb": live.rss_kb(), "gl_objects": live.gl_objects()}
+    return {"rss_kb": live.rss_kb(), "gl_objects": live.gl_objects(), "rss_split_kb": live.rss_split_kb(),
+            "malloc_kb": live.malloc_kb(), "python": live.python_heap()}
