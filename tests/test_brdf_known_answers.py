@@ -14,7 +14,7 @@ def test_grazing_view_and_light_use_the_height_correlated_smith_g(session):
     # 1 / (1 + L_o + L_i) and 1 / ((1 + L_o)(1 + L_i)) differ by several percent; test_render's
     # cases keep one Lambda near 0, where the two are equal.
     changes = {"material.method": "smooth", "material.roughness": [0.5, 0.5], "material.micro_roughness": [0.1, 0.1],
-               "probe.tilt": 80.0, "light.elevation": 12.0, "light.azimuth": 90.0}
+               "probe.tilt": 80.0, "light.elevation": 10.0, "light.azimuth": -90.0}  # the view's mirror: wm = n
     scene = session.load_scene("probe").with_values(changes)
     v = scene.values
     tilt = math.radians(v["probe.tilt"])
@@ -26,6 +26,7 @@ def test_grazing_view_and_light_use_the_height_correlated_smith_g(session):
     session.renderer.render(scene, None, (32, 32))
     img = session.renderer.read_hdr()
     expected = cook_torrance(v)
+    assert expected.min() > 1e-3, expected  # the half vector at the normal: a bright highlight, not ~0
     assert np.allclose(img[..., :3], expected, rtol=2e-5, atol=1e-7), (img[16, 16, :3], expected)
 
 

@@ -182,7 +182,7 @@ MUTANTS: tuple[Mutant, ...] = (
     # -- BRDF assembly: shade.frag, lib/beckmann.glsl
     Mutant("shade-diffuse-crest", "BRDF assembly", "shaders/shade.frag",
            "float diffuse_cos = wi.z > 0.0 ? wi.z : max(dot(ng, wi_world), 0.0);",
-           "float diffuse_cos = max(wi.z, 0.0);", (*RENDER, "tests/test_shading.py"),
+           "float diffuse_cos = max(wi.z, 0.0);", (*RENDER, "tests/test_shading.py", "tests/test_shading_crests.py"),
            "the diffuse body by the shading normal alone (black crests where it turns from the light)"),
     Mutant("shade-point-falloff", "BRDF assembly", "shaders/shade.frag",
            "radiance /= d2;", "radiance /= sqrt(d2);", (*RENDER, "tests/test_shading.py"),
