@@ -21,10 +21,12 @@ from collections import deque
 from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
+
 from glintview import context
 from glintview.errors import BadInput, WorkFailed
-from glintview.output import atomic_write_bytes, write_png
-from glintview.viewer import compare, presets
+from glintview.output import atomic_write_bytes, view_channels, write_exr, write_png
+from glintview.viewer import compare, presets, texels
 from glintview.viewer.model import SIDES, ViewerModel
 from glintview.viewer.options import Options, Prepared, prepare
 from glintview.viewer.orbit import Orbit
@@ -117,6 +119,7 @@ class Viewer:
         self.render_error: str | None = None
         self.gl_warning: str | None = None
         self.internal_size = (0, 0)
+        self.footprint: float | None = None  # the centre pixel's texture footprint, uv units^2 (viewer/texels.py)
         self.clock = FrameClock()
         self._screenshots: list[tuple[Path, str]] = []
         self._drag: tuple[str, int] | None = None
@@ -521,12 +524,21 @@ class Viewer:
         if ok or not size_changed:
             self.presenter.keep(r.ldr_fbo)
             self.internal_size = size
+            self.footprint = self._centre_footprint() if ok else None
         self._rendered_key = self._key
         if self.software:
             self.ctx.finish()
         self.refiner.note(scale, size[0] * size[1], (time.perf_counter() - t0) * 1e3)
         self.render_count += 1
         return True
+
+    def _centre_footprint(self) -> float | None:
+        """The centre pixel's texture footprint (uv units^2; the beauty view's alpha), for the panel's readout."""
+        if self.model.get("render.view", 0) != "beauty" or self.renderer.size is None:
+            return None
+        w, h = self.renderer.size
+        data = self.renderer.hdr_fbo.read(viewport=(w // 2, h // 2, 1, 1), components=4, dtype="f4")
+        return float(np.frombuffer(data, dtype="f4")[3])
 
     def _record(self) -> None:
         image = self.presenter.read_display()
@@ -575,8 +587,11 @@ class Viewer:
         return True
 
     def request_screenshot(self, path, what: str = "window") -> None:
+        """Queue a screenshot: a .png of the window or the scene image, or an .exr of the scene image's
+        linear HDR (the shading pass of the last frame: both sides when comparing; the view's channels)."""
         try:
-            self._screenshots.append((self._target(path, ".png"), what))
+            exr = Path(path).suffix.lower() == ".exr"
+            self._screenshots.append((self._target(path, ".exr" if exr else ".png"), "scene" if exr else what))
         except BadInput as e:
             self.panel.say(str(e), False)
             if self.opts.scripted:
@@ -585,10 +600,16 @@ class Viewer:
     def _write_screenshots(self) -> None:
         for path, what in self._screenshots:
             try:
-                image = self.presenter.read_composite() if what == "window" else self.presenter.read_display()
-                if image is None:
-                    raise WorkFailed("no scene image yet")
-                write_png(path, image)
+                if path.suffix.lower() == ".exr":
+                    if not self.presenter.has_image or self.renderer.size is None:
+                        raise WorkFailed("no scene image yet")
+                    image = self.renderer.read_hdr()
+                    write_exr(path, view_channels(self.model.get("render.view", 0), image))
+                else:
+                    image = self.presenter.read_composite() if what == "window" else self.presenter.read_display()
+                    if image is None:
+                        raise WorkFailed("no scene image yet")
+                    write_png(path, image)
                 self.panel.say(f"wrote {path} ({image.shape[1]}x{image.shape[0]})")
             except (OSError, WorkFailed, BadInput) as e:
                 self.panel.say(f"{path}: {e}", False)
@@ -646,6 +667,9 @@ class Viewer:
             "slow_phases": self.phases.take(),
             "gc": self.gc_clock.summary(),
             "refine": self.refiner.status(),
+            "footprint": self.footprint,
+            "texels": texels.readout(self.footprint, self.model.scene_for(0).values,
+                                     self.renderer.maps.sizes(self.model.scene_for(0).values)),
             "camera": {"preset": self.camera_name, **{k: v for k, v in vars(self.orbit.camera()).items() if k != "name"}},
             # the script's log and edits since the previous report (each report takes its share, so a
             # long run does not hold all of them: the soaks join the reports' shares)

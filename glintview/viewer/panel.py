@@ -13,7 +13,7 @@ from __future__ import annotations
 from imgui_bundle import imgui
 
 from glintview import views
-from glintview.viewer import layout, legend, presets, record, timings
+from glintview.viewer import layout, legend, presets, record, texels, timings
 from glintview.viewer.model import SIDES
 from glintview.viewer.widgets import BAD, HINT, ParamWidgets
 
@@ -141,6 +141,13 @@ class Panel:
         iw, ih = v.internal_size
         methods = " | ".join(f"{SIDES[i]}: {v.model.get('material.method', i)}" for i in range(2 if v.model.compare else 1))
         imgui.text_disabled(f"image {iw}x{ih}   {methods}" if v.presenter.has_image else f"no image yet   {methods}")
+        if v.presenter.has_image and v.model.get("render.view", 0) == "beauty":
+            values = v.model.scene_for(0).values
+            self._wrapped(texels.readout(v.footprint, values, v.renderer.maps.sizes(values)))
+            if imgui.is_item_hovered():
+                imgui.set_tooltip("the texture footprint of the image's centre pixel (material.uv_scale sets it):\n"
+                                  "its width in uv units, the microdetails it holds (N_mu A: a few make sparse\n"
+                                  "glints, thousands a smooth sheen) and the texels of each map per pixel")
         imgui.separator()
 
     def _problems(self) -> None:
@@ -277,7 +284,7 @@ class Panel:
             v.model.reset_side()
         if imgui.is_item_hovered():
             imgui.set_tooltip("the edited side back to the scene file's values")
-        imgui.text("screenshot (PNG)")
+        imgui.text("screenshot (.png; .exr: the scene image's linear HDR)")
         imgui.set_next_item_width(-1)
         _, self.shot_path = imgui.input_text("##shot", self.shot_path)
         if imgui.button("window"):
