@@ -54,3 +54,27 @@ def test_view_a_mesh_file_with_a_density_map_and_save_exr(tmp_path):
     assert np.all(np.isfinite(px)) and px[body][:, :3].mean() > 0 and px[sky][:, :3].mean() > 0
     png = np.asarray(Image.open(tmp_path / "shot.png").convert("RGB"))
     assert png.shape[:2] == px.shape[:2]  # the scene image, at the internal size
+
+
+def test_a_saved_map_changes_the_frame_key(session, tmp_path):
+    """The viewer re-renders when a file its scene reads changes (Viewer._asset_stamps is part of the
+    frame's key), as it does for a saved shader."""
+    import os
+    from types import SimpleNamespace
+
+    from glintview.viewer.app import Viewer
+    from glintview.viewer.model import ViewerModel
+
+    png = tmp_path / "m.png"
+    Image.fromarray(np.zeros((2, 2), np.uint8)).save(png)
+    scene = session.load_scene("dress").with_values({"material.roughness_map": str(png)})
+    v = SimpleNamespace(model=ViewerModel(scene, session.registry), registry=session.registry,
+                        _assets=(), _assets_polled=float("-inf"), ASSET_POLL_S=Viewer.ASSET_POLL_S)
+    first = Viewer._asset_stamps(v, 0.0)
+    paths = {s[0] for s in first}
+    assert str(png) in paths and scene.values["material.density_map"] in paths
+    assert Viewer._asset_stamps(v, 0.1) == first  # within the poll interval: not stat-ed again
+    Image.fromarray(np.full((3, 3), 9, np.uint8)).save(png)
+    os.utime(png, ns=(10**18, 10**18))
+    assert Viewer._asset_stamps(v, 0.1) == first
+    assert Viewer._asset_stamps(v, 1.0) != first

@@ -14,6 +14,7 @@ from __future__ import annotations
 import gc
 import hashlib
 import json
+import os
 import signal
 import sys
 import time
@@ -120,6 +121,8 @@ class Viewer:
         self.gl_warning: str | None = None
         self.internal_size = (0, 0)
         self.footprint: float | None = None  # the centre pixel's texture footprint, uv units^2 (viewer/texels.py)
+        self._assets: tuple = ()
+        self._assets_polled = float("-inf")
         self.clock = FrameClock()
         self._screenshots: list[tuple[Path, str]] = []
         self._drag: tuple[str, int] | None = None
@@ -312,7 +315,8 @@ class Viewer:
             qd = time.thread_time()
             now = time.monotonic()
             self._maybe_follow_probe()
-            self._key = (self.model.revision, self.orbit, self._viewport_px, self.reloader.generation)
+            self._key = (self.model.revision, self.orbit, self._viewport_px, self.reloader.generation,
+                         self._asset_stamps(now))
             dirty = self._key != self._rendered_key
             full_pixels = self._viewport_px[0] * self._viewport_px[1]
             cpu_s, cpu_q = time.perf_counter() - t0, time.thread_time() - q0
@@ -531,6 +535,33 @@ class Viewer:
         self.refiner.note(scale, size[0] * size[1], (time.perf_counter() - t0) * 1e3)
         self.render_count += 1
         return True
+
+    ASSET_POLL_S = 0.25  # how often the files a scene reads (maps, environment, mesh) are stat-ed
+
+    def _asset_stamps(self, now: float) -> tuple:
+        """(path, modification, size) of every file the shown scenes read, so that a saved map,
+        environment image or mesh file re-renders like a saved shader (their caches key by it too)."""
+        if now - self._assets_polled < self.ASSET_POLL_S:
+            return self._assets
+        self._assets_polled = now
+        paths = set()
+        for side in range(2 if self.model.compare else 1):
+            scene = self.model.scene_for(side)
+            if getattr(scene, "file", None):
+                paths.add(scene.file)
+            for p in self.registry:
+                value = scene.values.get(p.key)
+                if p.kind == "file" and value and value not in p.choices:
+                    paths.add(value)
+        stamps = []
+        for path in sorted(paths):
+            try:
+                st = os.stat(path)
+                stamps.append((path, st.st_mtime_ns, st.st_size))
+            except OSError:
+                stamps.append((path, None, None))
+        self._assets = tuple(stamps)
+        return self._assets
 
     def _centre_footprint(self) -> float | None:
         """The centre pixel's texture footprint (uv units^2; the beauty view's alpha), for the panel's readout."""
