@@ -165,7 +165,9 @@ CORE: tuple[Param, ...] = (
     Param("material.uv_scale", "vec2", (1.0, 1.0),
           "texture coordinates are multiplied by this (u, v) before anything samples them: the glint density "
           "and the maps are per unit of scaled texture area, so a mesh with another uv layout needs another scale",
-          lo=1e-6, hi=1e6, scale="log", uniform="uUvScale"),
+          # 1e-3 to 1e3: with the probe's extent (1e-7 to 1e7) and density (to 1e15) every footprint's
+          # N_mu A stays within float32 (1e6 made inf in the fuzz: 4e38 microdetails in a pixel)
+          lo=1e-3, hi=1e3, scale="log", uniform="uUvScale"),
     # Maps: images in (scaled) uv space, mipmapped, sampled per pixel (glintview/maps.py). Data maps
     # scale their parameter; colour maps replace it.
     Param("material.density_map", "file", "",

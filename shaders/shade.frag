@@ -34,6 +34,12 @@ void main() {
     MaterialSample mat = material_at(vMapUv);
     vec2 duvdx = dFdx(vUv);
     vec2 duvdy = dFdy(vUv);
+    // A footprint side is at most 2^29 uv units (the probe's widest, extent 1e7 at tilt 89.9: 3.6e8):
+    // past that, material.uv_scale took float32 out of range (N_mu A beyond 3e38) while every method
+    // is at its smooth limit anyway (N_mu A of 1e17 and more at a density of 1)
+    const float FOOTPRINT_MAX = 536870912.0;
+    duvdx *= min(1.0, FOOTPRINT_MAX / max(length(duvdx), 1e-30));
+    duvdy *= min(1.0, FOOTPRINT_MAX / max(length(duvdy), 1e-30));
     vec3 dpdx = dFdx(vPosition);
     vec3 dpdy = dFdy(vPosition);
 
