@@ -273,8 +273,9 @@ def run(rounds: int, folder=None, progress=None, size: str = "480x320", warm: in
                                          threads=threads)
         res.frame_ms = [threads[fr] for fr in kept]
         res.wall_ms = [frames[fr] for fr in kept if fr in frames]
-        if res.wall_ms and res.median_wall_ms:
-            slow = [fr for fr in kept if frames.get(fr, 0) > 10 * res.median_wall_ms]
+        median_wall = res.median_wall_ms  # once: a property that sorts every frame
+        if res.wall_ms and median_wall:
+            slow = [fr for fr in kept if frames.get(fr, 0) > 10 * median_wall]
             res.gc_in_slow = sum(1 for fr in slow if gcs.get(fr, 0) > 0) / len(slow) if slow else 0.0
         return res
 
