@@ -2,11 +2,14 @@
 // rendered from the light (glintview/shadows.py fits it to the scene's
 // bounding sphere), read with hardware depth comparison.
 //
-// Filtering: 3 x 3 taps one texel apart, each a bilinear 2 x 2 comparison
-// (GL_LINEAR on a depth texture with GL_COMPARE_REF_TO_TEXTURE), a 4 x 4
-// texel tent: soft enough not to alias at the edges, narrow enough that a
-// glint is never lit where the light is blocked (a blocker wider than two
-// texels gives visibility 0).
+// Filtering: 2 x 2 taps half a texel either side of the point, each a
+// bilinear 2 x 2 comparison (GL_LINEAR on a depth texture with
+// GL_COMPARE_REF_TO_TEXTURE): together a 3 x 3 texel tent, soft enough not to
+// alias at the edges, narrow enough that a glint is never lit where the light
+// is blocked (a blocker wider than two texels gives visibility 0). Against
+// nine taps one texel apart (a 4 x 4 tent), measured interleaved in one run
+// (llvmpipe, 960 x 540, shade pass): snow 0.97 (smooth) and 0.99 (fpp) of
+// the time, sponza 0.90 and 0.95.
 //
 // Bias: a normal offset (the point moved along the geometric normal by
 // about a texel, more where the light grazes, sin of its angle) and a
@@ -27,13 +30,12 @@ float shadow_visibility(vec3 p, vec3 ng_world, vec3 wi_world) {
     if (clip.w <= 0.0 || any(lessThan(s, vec3(0.0))) || any(greaterThan(s, vec3(1.0)))) {
         return 1.0;   // outside the map: nothing there casts a shadow
     }
-    float v = 0.0;
-    for (int i = -1; i <= 1; ++i) {
-        for (int j = -1; j <= 1; ++j) {
-            v += texture(uShadowMap, vec3(s.xy + vec2(float(i), float(j)) * uShadowInvSize, s.z));
-        }
-    }
-    return v * (1.0 / 9.0);
+    vec2 h = 0.5 * uShadowInvSize;
+    float v = texture(uShadowMap, vec3(s.xy + vec2(-h.x, -h.y), s.z))
+            + texture(uShadowMap, vec3(s.xy + vec2(h.x, -h.y), s.z))
+            + texture(uShadowMap, vec3(s.xy + vec2(-h.x, h.y), s.z))
+            + texture(uShadowMap, vec3(s.xy + vec2(h.x, h.y), s.z));
+    return 0.25 * v;
 }
 #else
 float shadow_visibility(vec3 p, vec3 ng_world, vec3 wi_world) {
