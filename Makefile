@@ -22,7 +22,7 @@ demo: $(READY)
 	mkdir -p out
 	$(foreach s,$(basename $(notdir $(wildcard scenes/*.toml))),$(PY) -m glintview animate $(s) -o out/$(s).mp4 &&) true
 # issue 14's long reliability runs (parameter fuzz, kills during writes, hot-reload and viewer soaks under Xvfb):
-# about 30 minutes on llvmpipe, 2 cores (SOAK_ARGS="--viewer-rounds 1200": 14); writes docs/reliability.md
+# about 45 minutes on llvmpipe, 2 cores (the viewer run is 20 minutes by time); writes docs/reliability.md
 soak: $(READY) ; $(PY) -m glintview.soak -o docs/reliability.md $(SOAK_ARGS)
 # issue 14's mutation test: one-line mutants of the committed tree (HEAD) in a scratch copy, each against its tests;
 # the kill rate and every survivor into docs/reliability.md (its own section); minutes on 2 cores
