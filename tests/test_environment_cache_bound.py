@@ -37,3 +37,17 @@ def test_memory_keeps_the_most_recently_used_entries_only():
     # an entry dropped from memory comes back from the disk, not made again
     a = cache.cached("t", {"i": 1}, maker(1), "test")
     assert made == list(range(n + 3)) and float(a["radiance"][0, 0, 0]) == 1.0
+
+
+def test_the_disk_keeps_the_most_recently_written_entries_of_each_kind(tmp_path, monkeypatch):
+    monkeypatch.setattr(cache, "DISK_ENTRIES", 3)
+    for i in range(5):
+        cache.cached("sky", {"i": i}, lambda i=i: {"radiance": np.full((2, 4, 3), float(i), np.float32)}, "test")
+    cache.cached("file", {"i": 0}, lambda: {"radiance": np.zeros((2, 4, 3), np.float32)}, "test")
+    folder = tmp_path / "cache" / "environment"
+    assert len(list(folder.glob("sky-*.npz"))) == 3 and len(list(folder.glob("file-*.npz"))) == 1
+    cache.forget_memory()
+    made = []
+    cache.cached("sky", {"i": 4}, lambda: made.append(4) or {"radiance": np.zeros((2, 4, 3), np.float32)}, "test")
+    cache.cached("sky", {"i": 0}, lambda: made.append(0) or {"radiance": np.zeros((2, 4, 3), np.float32)}, "test")
+    assert made == [0]  # the newest was kept, the oldest pruned

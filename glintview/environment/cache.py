@@ -29,6 +29,9 @@ VERSION = 1
 # of its own (a few MB), so a light slider dragged under the sky made one per frame, all kept (the viewer
 # soak grew by 17 MB a round; docs/reliability.md). The renderer keeps MAX_ENVIRONMENTS on the GPU.
 MEMORY_ENTRIES = 8
+# On disk, at most DISK_ENTRIES of each kind (sky, file, brdf), the least recently written removed: the
+# viewer soak's light, moving under the sky, left 416 skies (1.5 GB) in the folder.
+DISK_ENTRIES = 32
 _memory: dict[str, dict[str, np.ndarray]] = {}
 
 
@@ -63,6 +66,7 @@ def cached(name: str, what: dict, make: Callable[[], dict[str, np.ndarray]], whe
         try:
             path.parent.mkdir(parents=True, exist_ok=True)
             atomic_write_bytes(path, buf.getvalue())
+            _prune(path.parent, name)
         except OSError as e:
             notice(f"{where}: cannot cache the prefiltered environment in {path.parent} ({e.strerror or e}); "
                    f"it is kept in memory only")
@@ -73,6 +77,21 @@ def cached(name: str, what: dict, make: Callable[[], dict[str, np.ndarray]], whe
     while len(_memory) > MEMORY_ENTRIES:
         del _memory[next(iter(_memory))]
     return arrays
+
+
+def _prune(folder_: Path, name: str) -> None:
+    """Keep the DISK_ENTRIES most recently written entries of kind ``name``."""
+    entries = []
+    for p in folder_.glob(f"{name}-*.npz"):
+        try:
+            entries.append((p.stat().st_mtime_ns, p))
+        except OSError:
+            continue  # removed meanwhile (another process pruning)
+    for _, p in sorted(entries, reverse=True)[DISK_ENTRIES:]:
+        try:
+            p.unlink()
+        except OSError:
+            pass
 
 
 def forget_memory() -> None:
