@@ -17,7 +17,6 @@ from typing import Mapping
 import moderngl
 import numpy as np
 
-from glintview.errors import BadInput
 
 
 @dataclass(frozen=True)
@@ -64,8 +63,6 @@ def texels(spec: MapSpec, path: str) -> np.ndarray:
         img = img[..., :1]
     else:  # a grey image (with or without alpha) sets both axes; RGB(A): R along u, G along v
         img = img[..., :2] if img.shape[2] >= 3 else np.repeat(img[..., :1], 2, axis=2)
-    if not np.all(np.isfinite(img)) or np.any(img < 0.0):
-        raise BadInput(f"{path}: {where}: expected finite values of at least 0 in every channel")
     return np.ascontiguousarray(img[::-1], dtype="f4")
 
 

@@ -288,11 +288,11 @@ class Renderer:
                 member.value = unit
 
     # ------------------------------------------------------------ drawing
-    def uniforms(self, scene: Scene, camera: str | None, size: tuple[int, int], gpu: _GpuMesh) -> dict:
-        """Every uniform of the host-to-shader contract (shaders/README.md) for this frame."""
+    def uniforms(self, scene: Scene, cam, gpu: _GpuMesh) -> dict:
+        """Every uniform of the host-to-shader contract (shaders/README.md) for this frame, ``cam`` its
+        camera.CameraState."""
         v = scene.values
         out = parameter_uniforms(self.catalog, v)
-        cam = camera_state(scene.camera(camera), size, gpu.radius, gpu.centre)
         light = light_of(v)
         tile, frac = split_offset(v["probe.uv_offset"])
         out.update(
@@ -333,7 +333,8 @@ class Renderer:
         tonemap = self.tonemap_program()
         self.resize(size)
         gpu = self._gpu_mesh(scene.mesh())
-        uniforms = self.uniforms(scene, camera, size, gpu)
+        cam = camera_state(scene.camera(camera), size, gpu.radius, gpu.centre)
+        uniforms = self.uniforms(scene, cam, gpu)
         for handle in (shade, depth):
             set_uniforms(handle.program, uniforms)
         self.bind_method_textures(shade.program, scene.values["material.method"])
@@ -347,7 +348,6 @@ class Renderer:
                 background = self.background_program()
                 env.bind(background.program, ENV_UNIT, intensity=v["environment.intensity"],
                          rotation=v["environment.rotation"])
-                cam = camera_state(scene.camera(camera), size, gpu.radius, gpu.centre)
                 inv = np.linalg.inv(cam.view_proj.astype(np.float64)).astype("f4")
                 set_uniforms(background.program, {"uInvViewProj": inv.tobytes(), "uViewport": tuple(map(float, size))})
         view = views.by_name(scene.values["render.view"])

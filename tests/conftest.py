@@ -115,3 +115,14 @@ def _gl_error_check(request):
     assert gl.error == "GL_NO_ERROR", "a previous test left a GL error"
     yield
     assert gl.error == "GL_NO_ERROR"
+
+
+@pytest.fixture
+def env_cache(tmp_path, monkeypatch):
+    """The environment's caches for one test: a cache folder of its own, and no in-process copies."""
+    from glintview.environment import cache
+
+    monkeypatch.setenv("GLINTVIEW_CACHE_DIR", str(tmp_path / "cache"))
+    cache.forget_memory()
+    yield
+    cache.forget_memory()

@@ -7,12 +7,7 @@ import pytest
 from glintview.environment import cache
 
 
-@pytest.fixture(autouse=True)
-def _cache(tmp_path, monkeypatch):
-    monkeypatch.setenv("GLINTVIEW_CACHE_DIR", str(tmp_path / "cache"))
-    cache.forget_memory()
-    yield
-    cache.forget_memory()
+pytestmark = pytest.mark.usefixtures("env_cache")  # conftest.py: a private cache folder, empty memory
 
 
 def test_memory_keeps_the_most_recently_used_entries_only():

@@ -13,12 +13,7 @@ from glintview.paths import shaders_root
 W, H = 64, 32
 
 
-@pytest.fixture(autouse=True)
-def _cache(tmp_path, monkeypatch):
-    monkeypatch.setenv("GLINTVIEW_CACHE_DIR", str(tmp_path / "cache"))
-    cache.forget_memory()
-    yield
-    cache.forget_memory()
+pytestmark = pytest.mark.usefixtures("env_cache")  # conftest.py: a private cache folder, empty memory
 
 
 @pytest.fixture(scope="module")
