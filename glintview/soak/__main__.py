@@ -24,14 +24,12 @@ from pathlib import Path
 from glintview.output import atomic_write_bytes
 
 NOT_BUILT = [
-    "limits: a render larger than the device can allocate exits 1 with a clear error (the viewer's window resized "
-    "to 1x1 and back is tested: tests/test_viewer_resize.py)",
-    "in the corpus of bad input (tests/bad_input/, 73 cases, run by make test): bad meshes and maps (they come with "
-    "the issue \"Look development on real assets\", not landed) and unreadable files (the tests run as root, "
-    "where permissions do not stop a read; a folder given as the scene file stands in)",
     "writes: .mp4/.webm videos and folders of frames are written under a temporary name and renamed (ffmpeg "
     "needs a named file), but a SIGKILL leaves that temporary behind, uncleaned; the kill test covers the "
     "atomic writer (renders, presets, bench, study, screenshots, reports)",
+    "unreadable files in the corpus of bad input (tests/bad_input/cases.toml, 112 cases with meshes, maps and "
+    "environments): the tests run as root, where permissions do not stop a read; a folder given as the scene "
+    "file stands in",
 ]
 
 
@@ -78,6 +76,20 @@ FINDINGS = [
     "actions at once (a method switch, the A/B split, a preset saved and loaded: about 3.5 ms in the script "
     "phase and 1.5 ms in the panel, 300 rounds) against a median of 0.8 to 0.9 ms; report frames (a JSON "
     "report and 65,536 glIs* calls: 35 to 60 ms) are the measurement and are left out.",
+    "**The machine stalls a working thread, and charges it.** The former figure (24.3x, frames of 9 to 13 ms "
+    "in the panel with no action) is the machine's: a process timing one fixed piece of pure Python work "
+    "(0.25 ms) in its thread time beside a 4-minute viewer run (`python -m glintview.soak.noise --seconds 240`) "
+    "measured its slowest at 29x, 36x and 72x its median in three runs, with stalls of 11 to 17 ms, and "
+    "with no viewer running (`--seconds 60`, load 0.6 to 1.1) 20x. The slow frames had no page fault, no "
+    "wait and no preemption in them (getrusage of the thread, now in every slow frame's record), the vCPUs' "
+    "steal counters did not move across the probe's stalls, and a frame's excess fell on two phases at once "
+    "(poll 3.0 and panel 8.0 ms in one idle frame): time taken from the vCPU under the guest, which the guest "
+    "cannot see and charges to whatever runs. The viewer soak now runs that probe beside the viewer and judges "
+    "the frames over 10x against the number its stalls make alone (glintview/soak/noise.py; the summary's "
+    "figures). Without such stalls the slowest frames are real work: a preset saved (about 1.5 ms in the "
+    "script, 4 to 5 ms in all) or loaded. The script used to do seven actions in one frame (a method switch, "
+    "the A/B split, a camera move, a preset saved and loaded): 5.5 to 6 ms, 7 to 8 times the median; it now "
+    "does one a frame, as a hand does.",
 ]
 
 
@@ -192,11 +204,12 @@ def main(argv=None) -> int:
                + (", closed by SIGTERM at the time limit" if v.stopped else "") + ")" if not by_rounds else
                f"{v.rounds} scripted rounds ({v.seconds / 60:.1f} minutes)")
         rows.append(("viewer", f"{how} of slider moves and drags, method switches, A/B toggles, camera moves and "
-                     f"preset saves and loads, snow scene (under its sky)",
+                     f"preset saves and loads, one a frame, snow scene (under its sky)",
                      f"exit {v.rc}; after round {v.warm_round}: resident memory {_pct(g)}, live GL objects {_pct(m)}; "
-                     f"slowest frame {_x(w)} the median CPU time of the viewer's thread ({_ms(v.median_ms)} ms); "
-                     f"by the wall clock {_x(v.worst_wall_ratio)} the median ({_ms(v.median_wall_ms)} ms)",
-                     "memory and GL objects under +1%, no frame over 10x the median CPU time",
+                     f"slowest frame {_x(w)} the median CPU time of the viewer's thread ({_ms(v.median_ms)} ms), "
+                     f"{v.slow_frames} of {len(v.frame_ms)} frames over {viewer.SLOW:g}x; {_machine(v)}",
+                     f"memory and GL objects under +1%, no frame over {viewer.SLOW:g}x the median CPU time beyond "
+                     f"those the machine's own stalls explain",
                      "yes" if v.ok else "**no**"))
         details.append(viewer_details(v))
 
@@ -230,7 +243,24 @@ def _ms(x) -> str:
     return "?" if x is None else f"{x:.2f}"
 
 
+def _rate(v) -> str:
+    from glintview.soak import noise, viewer
+
+    return f"{noise.stall_rate(v.probe, (viewer.SLOW - 1) * v.median_ms):.3f}"
+
+
+def _machine(v) -> str:
+    """The machine's stalls beside the viewer's frames (glintview/soak/noise.py)."""
+    p, e = v.probe, v.machine_expected
+    if p is None or e is None:
+        return "the machine's probe did not run: no stall explains a frame"
+    return (f"the machine's own stalls, measured beside it (fixed work timed alike: slowest {_x(p.worst_ratio)} its "
+            f"median), put {e:.2f} such frames in the run on their own, up to {v.slow_allowed} by chance (1%)")
+
+
 def viewer_details(v) -> str:
+    from glintview.soak import viewer
+
     lines = ["### Viewer: per minute of the run", "",
              "Resident memory (RSS) and live GL objects at the report closest to the end of each minute; "
              "glibc's heaps (in use, and free but held) and Python's allocated blocks beside them "
@@ -251,7 +281,11 @@ def viewer_details(v) -> str:
         ph = v.phases.get(fr)
         if not ph:
             return ""
-        return " (" + ", ".join(f"{k} {ph[k]:.1f}" for k in ph if k not in ("frame", "ms")) + " ms)"
+        from glintview.viewer.app import SlowPhases
+
+        times = ", ".join(f"{k} {ph[k]:.1f}" for k in SlowPhases.PHASES if k in ph)
+        counts = ", ".join(f"{ph[k]} {k}" for k in ("minor faults", "major faults", "waits", "preempted") if k in ph)
+        return f" ({times} ms{'; ' + counts if counts else ''})"
 
     def frame_list(frames):
         return [f"- frame {fr}: {cpu} ms of CPU time{phases(fr)}, {wall} ms by the wall clock, {gcms} ms in the "
@@ -263,6 +297,21 @@ def viewer_details(v) -> str:
     lines += ["", "and by the wall clock (the difference is time the thread waited: a preset's fsync, the "
               "scheduler running another process on the core):", ""]
     lines += frame_list(v.worst_wall)
+    from glintview.soak import noise
+
+    p = v.probe
+    if p is not None and v.machine_expected is not None:
+        n = len(p.ms)
+        lines += ["", f"The machine's own stalls (glintview/soak/noise.py): a process beside the viewer timed one fixed "
+                  f"piece of pure Python work every {1e3 * noise.PERIOD_S:g} ms in its thread time, as the viewer's frames are timed, "
+                  f"{n} times: median {p.median:.3f} ms, slowest {_x(p.worst_ratio)} the median, "
+                  f"{100 * p.share_over():.3f}% over 10x; the vCPUs' steal (as the guest counts it) "
+                  f"{int((p.steal[-1] - p.steal[0]).sum()) * 1000 // noise.USER_HZ if n else 0} ms in all. Stalls "
+                  f"longer than {viewer.SLOW - 1:g} median frames ({(viewer.SLOW - 1) * (v.median_ms or 0):.2f} ms, "
+                  f"what lifts a median frame over the line) came at {_rate(v)} per second of measured time; over the "
+                  f"{sum(v.frame_ms) / 1e3:.1f} s the frames measured that is {v.machine_expected:.2f} frames "
+                  f"expected, and more than {v.slow_allowed} would happen by chance less than 1% of the time. "
+                  f"Frames over the line: {v.slow_frames}."]
     gcs = v.gc or {}
     if gcs:
         lines += ["", f"The collector over the whole run: {gcs.get('collections')} collections of generations "

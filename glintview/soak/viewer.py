@@ -47,31 +47,35 @@ LIGHT_STOPS = 6  # with the scene's own light, 7 skies: within the cache's 8 in 
 
 
 def plan(rounds: int, methods: list[str]) -> list[dict]:
+    """The script: each round's user actions, one a frame (a hand clicks or drags one thing at a time; a
+    frame that did seven actions at once measured 7 to 8 times the median frame, a pace no user reaches),
+    and a report every REPORT_EVERY rounds."""
     actions: list[dict] = [{"do": "wait_frames", "n": 3}]
     for r in range(rounds):
+        user: list[dict] = []
         for i, key in enumerate(SLIDERS):
-            actions.append({"do": "slider", "key": key, "position": round((0.13 + 0.37 * r + 0.29 * i) % 1.0, 4)})
-            actions.append({"do": "wait_frames", "n": 1})
+            user.append({"do": "slider", "key": key, "position": round((0.13 + 0.37 * r + 0.29 * i) % 1.0, 4)})
         stop = (r * 3) % LIGHT_STOPS
-        actions.append({"do": "slider", "key": "light.elevation", "position": round((stop + 0.5) / LIGHT_STOPS, 4)})
-        actions.append({"do": "slider", "key": "light.azimuth", "position": round((stop + 0.25) / LIGHT_STOPS, 4)})
-        actions.append({"do": "wait_frames", "n": 1})
-        actions.append({"do": "drag", "key": "material.density", "position": round((0.71 * r) % 1.0, 4)})
-        actions.append({"do": "set", "key": "material.method", "value": methods[r % len(methods)]})
+        user.append({"do": "slider", "key": "light.elevation", "position": round((stop + 0.5) / LIGHT_STOPS, 4)})
+        user.append({"do": "slider", "key": "light.azimuth", "position": round((stop + 0.25) / LIGHT_STOPS, 4)})
+        user.append({"do": "drag", "key": "material.density", "position": round((0.71 * r) % 1.0, 4)})
+        user.append({"do": "set", "key": "material.method", "value": methods[r % len(methods)]})
         on = r % 2 == 1
-        actions.append({"do": "compare", "on": on})
+        user.append({"do": "compare", "on": on})
         if on:
-            actions.append({"do": "set", "key": "material.method", "value": methods[(r + 1) % len(methods)],
-                            "side": "B"})
+            user.append({"do": "set", "key": "material.method", "value": methods[(r + 1) % len(methods)],
+                         "side": "B"})
         move = r % 6
-        actions.append([{"do": "orbit", "dx": 40, "dy": 5}, {"do": "pan", "dx": 10, "dy": -6},
-                        {"do": "zoom", "steps": 1 if r % 12 < 6 else -1}, {"do": "reset"},
-                        {"do": "camera", "preset": "grazing" if r % 12 < 6 else "isotropic"},
-                        {"do": "drag_view", "dx": 30, "dy": 0, "frames": 4}][move])
-        actions.append({"do": "save_preset", "path": f"presets/p{r % 4}.toml"})
+        user.append([{"do": "orbit", "dx": 40, "dy": 5}, {"do": "pan", "dx": 10, "dy": -6},
+                     {"do": "zoom", "steps": 1 if r % 12 < 6 else -1}, {"do": "reset"},
+                     {"do": "camera", "preset": "grazing" if r % 12 < 6 else "isotropic"},
+                     {"do": "drag_view", "dx": 30, "dy": 0, "frames": 4}][move])
+        user.append({"do": "save_preset", "path": f"presets/p{r % 4}.toml"})
         if r % 10 == 9:
-            actions.append({"do": "load_preset", "path": f"presets/p{(r - 1) % 4}.toml"})
-        actions.append({"do": "wait_frames", "n": 2})
+            user.append({"do": "load_preset", "path": f"presets/p{(r - 1) % 4}.toml"})
+        for a in user:
+            actions += [a, {"do": "wait_frames", "n": 1}]
+        actions.append({"do": "wait_frames", "n": 1})
         if (r + 1) % REPORT_EVERY == 0 or r + 1 == rounds:
             actions.append({"do": "wait_idle", "timeout": 120})
             actions.append({"do": "report", "path": f"report-{r + 1:05d}.json"})
@@ -101,6 +105,7 @@ class Result:
     gc_in_slow: float = 0.0  # of the frames over 10x the median after the warm-up, the share a collection was in
     cache_kb: int = 0  # the run's cache folder at its end
     phases: dict = field(default_factory=dict)  # frame -> the thread's ms by phase, for each report's slowest
+    probe: object = None  # the machine's stalls over the run (glintview/soak/noise.py), if it ran
 
     def _warm(self):
         return [r for r in self.rows if r[0] >= self.warm_round] or self.rows[-1:]
@@ -137,9 +142,41 @@ class Result:
         return max(self.wall_ms) / self.median_wall_ms if self.wall_ms and self.median_wall_ms else None
 
     @property
+    def slow_frames(self) -> int:
+        """Frames after the warm-up over SLOW times the median CPU time."""
+        m = self.median_ms
+        return sum(1 for ms in self.frame_ms if ms > SLOW * m) if m else 0
+
+    @property
+    def machine_expected(self) -> float | None:
+        """The frames over SLOW times the median that the machine's own stalls make on their own: the
+        probe's rate of stalls longer than (SLOW - 1) medians (what lifts a median frame over the line;
+        a frame doing more work needs less, so this undercounts and the judgement errs strict) times the
+        seconds of CPU time the frames measured. None without the probe."""
+        from glintview.soak import noise
+
+        if self.probe is None or not self.frame_ms or not self.median_ms:
+            return None
+        return noise.stall_rate(self.probe, (SLOW - 1) * self.median_ms) * sum(self.frame_ms) / 1e3
+
+    @property
+    def slow_allowed(self) -> int:
+        """The most frames over the line the machine explains: more happen by its stalls alone less than
+        1% of the time (Poisson at ``machine_expected``); 0 without the probe or with no stall seen."""
+        from glintview.soak import noise
+
+        e = self.machine_expected
+        return noise.poisson_allowed(e) if e is not None else 0
+
+    @property
+    def frames_ok(self) -> bool:
+        """No frame over SLOW times the median CPU time, beyond the few the machine's stalls explain."""
+        return (self.worst_frame_ratio or 0) <= SLOW or self.slow_frames <= self.slow_allowed
+
+    @property
     def ok(self) -> bool:
         return (self.rc == 0 and self.rss_growth is not None and self.rss_growth < 0.01
-                and self.gl_growth is not None and self.gl_growth < 0.01 and (self.worst_frame_ratio or 0) <= 10)
+                and self.gl_growth is not None and self.gl_growth < 0.01 and self.frames_ok)
 
     def periods(self, every_s: float = 60.0) -> list:
         """The rows at the end of each period of ``every_s`` seconds (and the last row)."""
@@ -152,6 +189,7 @@ class Result:
         return out
 
 
+SLOW = 10.0  # the goal: no frame over this many times the median CPU time
 ROUNDS_PER_MINUTE = 400  # a run by time plans this many rounds a minute (llvmpipe, 2 cores: about 175 done)
 
 
@@ -206,6 +244,11 @@ def run(rounds: int, folder=None, progress=None, size: str = "480x320", warm: in
         cmd = [xvfb, "-a", "-s", "-screen 0 1024x768x24", sys.executable, "-m", "glintview", "--debug", "view",
                "snow", "--size", size, "--panel-width", "220", "--render-scale", "0.5", "--no-continuous",
                "--script", "script.json", "--timeout", str(timeout)]
+        # the machine's stalls, measured beside the viewer by fixed work timed the same way
+        probe_file = d / "noise.npz"
+        probe = subprocess.Popen([sys.executable, "-m", "glintview.soak.noise", "--seconds", str(timeout + 60),
+                                  "-o", str(probe_file), "--quiet"], stdout=subprocess.DEVNULL,
+                                 stderr=subprocess.DEVNULL)
         t0, wall0 = time.perf_counter(), time.time()
         # the run's own cache folder (skies, method textures): made in the warm-up, gone with the run
         env = {**os.environ, "GLINTVIEW_CACHE_DIR": str(d / "cache")}
@@ -235,11 +278,19 @@ def run(rounds: int, folder=None, progress=None, size: str = "480x320", warm: in
                          f"{elapsed:.0f} s" + (f" of {limit_s:.0f}" if limit_s else ""))
         for t in readers:
             t.join(timeout=30)
+        probe.send_signal(signal.SIGTERM)  # it writes what it measured and ends
+        try:
+            probe.wait(timeout=60)
+        except subprocess.TimeoutExpired:
+            probe.kill()
         cache_kb = sum(f.stat().st_size for f in (d / "cache").rglob("*") if f.is_file()) // 1024 \
             if (d / "cache").exists() else 0
         err = outs.get("err", "")
+        from glintview.soak import noise
+
         res = Result(0, time.perf_counter() - t0, p.returncode, 0, stderr=err[-2000:], planned=planned,
-                     minutes=minutes, stopped=stopped, cache_kb=cache_kb)
+                     minutes=minutes, stopped=stopped, cache_kb=cache_kb,
+                     probe=noise.Probe(probe_file) if probe_file.exists() else None)
         frames: dict[int, float] = {}
         threads: dict[int, float] = {}
         gcs: dict[int, float] = {}
@@ -313,6 +364,10 @@ def main(argv=None) -> int:
     for w in r.worst_wall:
         print("slow frame by the wall clock", w)
     print("gc", r.gc, "share of frames over 10x the median wall time with a collection in them", r.gc_in_slow)
+    if r.probe is not None:
+        print(f"machine: fixed work slowest {r.probe.worst_ratio:.1f}x its median ({r.probe.median:.3f} ms); "
+              f"{r.slow_frames} frames over {SLOW:g}x the median, {r.machine_expected:.2f} expected from the "
+              f"machine's stalls, {r.slow_allowed} allowed")
     print(f"{r.rounds} rounds in {r.seconds:.0f} s, exit {r.rc}; after round {r.warm_round}: memory "
           f"{r.rss_growth}, GL objects {r.gl_growth}, worst frame / median {r.worst_frame_ratio} (median {r.median_ms} ms "
           f"over {len(r.frame_ms)} frames; wall clock {r.worst_wall_ratio}, median {r.median_wall_ms}); ok {r.ok}")

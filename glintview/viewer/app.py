@@ -53,20 +53,39 @@ class SlowPhases:
         self.keep = keep
         self._frames: list[tuple[float, int, tuple]] = []
 
-    def note(self, frame: int, ms: float, phases: tuple) -> None:
+    def note(self, frame: int, ms: float, phases: tuple, start: float = 0.0, usage: dict | None = None) -> None:
+        """``start``: the frame's start on CLOCK_MONOTONIC (time.monotonic), which every process on the
+        machine shares: a soak lines a slow frame up with what a probe process measured at that moment.
+        ``usage``: what the kernel counted for the thread over the frame's work before GL (``usage_delta``)."""
         import heapq
 
-        item = (ms, frame, tuple(round(x, 3) for x in phases))
+        item = (ms, frame, tuple(round(x, 3) for x in phases), round(start, 6), usage or {})
         if len(self._frames) < self.keep:
             heapq.heappush(self._frames, item)
         elif ms > self._frames[0][0]:
             heapq.heapreplace(self._frames, item)
 
     def take(self) -> list:
-        out = [{"frame": f, "ms": round(ms, 3), **dict(zip(self.PHASES, ph))}
-               for ms, f, ph in sorted(self._frames, reverse=True)]
+        out = [{"frame": f, "ms": round(ms, 3), "start": t, **dict(zip(self.PHASES, ph)), **u}
+               for ms, f, ph, t, u in sorted(self._frames, key=lambda x: x[:2], reverse=True)]
         self._frames = []
         return out
+
+
+def thread_usage():
+    """The kernel's counts for the calling thread (getrusage RUSAGE_THREAD: one system call)."""
+    import resource
+
+    return resource.getrusage(resource.RUSAGE_THREAD)
+
+
+def usage_delta(a, b) -> dict:
+    """Between two ``thread_usage`` readings: page faults (minor: a fresh page of memory mapped; major: read
+    from disk), context switches (voluntary: the thread waited; involuntary: the scheduler took the core),
+    and the kernel's share of the thread's time (ms; sampled by the kernel at its tick, so coarse)."""
+    return {"minor faults": b.ru_minflt - a.ru_minflt, "major faults": b.ru_majflt - a.ru_majflt,
+            "waits": b.ru_nvcsw - a.ru_nvcsw, "preempted": b.ru_nivcsw - a.ru_nivcsw,
+            "kernel ms": round((b.ru_stime - a.ru_stime) * 1e3, 3)}
 
 
 class GcClock:
@@ -282,7 +301,7 @@ class Viewer:
                 glfw.poll_events()
             if glfw.window_should_close(self.window) or self._stop:
                 break
-            tp, tq = time.perf_counter(), time.thread_time()
+            tp, tq, u0 = time.perf_counter(), time.thread_time(), thread_usage()
             reloaded = self.reloader.poll()
             poll_s, poll_q = time.perf_counter() - tp, time.thread_time() - tq
             news = (self.backend.events, self.reloader.news)
@@ -290,7 +309,7 @@ class Viewer:
                 self.clock.pause()
                 continue  # nothing happened: the picture on screen is still right
             seen = news
-            t0, q0 = time.perf_counter(), time.thread_time()
+            t0, q0, m0 = time.perf_counter(), time.thread_time(), time.monotonic()
             if reloaded:
                 # a rebuild frees the old programs' compiler and JIT memory in small pieces that glibc
                 # keeps in its arenas; give them back (measured in docs/reliability.md: hot reload)
@@ -312,7 +331,7 @@ class Viewer:
             qc = time.thread_time()
             interacting = self._viewport_input(view_rect) or self.panel.widgets.active
             imgui.render()
-            qd = time.thread_time()
+            qd, ud = time.thread_time(), thread_usage()
             now = time.monotonic()
             self._maybe_follow_probe()
             self._key = (self.model.revision, self.orbit, self._viewport_px, self.reloader.generation,
@@ -354,7 +373,8 @@ class Viewer:
             # where the thread's time went, for the slowest frames of a report: poll and inputs, the
             # script's actions, the panel, the viewport and imgui's render, the bookkeeping after GL
             self.phases.note(self.frame, cpu_q * 1e3, ((qa - q0) * 1e3, (qb - qa) * 1e3, (qc - qb) * 1e3,
-                                                       (qd - qc) * 1e3, (time.thread_time() - q3) * 1e3))
+                                                       (qd - qc) * 1e3, (time.thread_time() - q3) * 1e3),
+                             m0 - poll_s if not reloaded else m0, usage_delta(u0, ud))
             self.gc_clock.end_frame()
             self._write_screenshots()
             self.clock.tick()
