@@ -28,10 +28,10 @@ def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> Path:
     path = Path(path)
     if not path.parent.exists():
         raise BadInput(f"{path}: the folder {path.parent} does not exist")
-    _remove_stale_temporaries(path)
+    remove_stale_temporaries(path)
     if _write_unnamed(path, data):
         return path
-    fd, tmp = tempfile.mkstemp(prefix=_temp_prefix(path), suffix=".tmp", dir=path.parent)
+    fd, tmp = tempfile.mkstemp(prefix=temp_prefix(path), suffix=".tmp", dir=path.parent)
     try:
         with os.fdopen(fd, "wb") as f:
             f.write(data)
@@ -44,10 +44,6 @@ def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> Path:
             os.unlink(tmp)
         raise
     return path
-
-
-def _temp_prefix(path: Path) -> str:
-    return f".{path.name}.{os.getpid()}."
 
 
 def _write_unnamed(path: Path, data: bytes) -> bool:
@@ -74,7 +70,7 @@ def _write_unnamed(path: Path, data: bytes) -> bool:
             f.flush()
             os.fsync(f.fileno())
             for _ in range(8):
-                name = path.parent / f"{_temp_prefix(path)}{os.urandom(4).hex()}.tmp"
+                name = path.parent / f"{temp_prefix(path)}{os.urandom(4).hex()}.tmp"
                 try:
                     # a directory descriptor makes Python call linkat(AT_SYMLINK_FOLLOW): link() would
                     # link the /proc symlink itself (EXDEV)
@@ -97,10 +93,20 @@ def _write_unnamed(path: Path, data: bytes) -> bool:
         os.close(folder)
 
 
-def _remove_stale_temporaries(path: Path) -> None:
-    """Temporary files of earlier writes to ``path`` whose process is gone (killed between link and rename)."""
+def temp_prefix(path: Path) -> str:
+    """The start of every temporary name beside ``path`` (``.NAME.PID.``): a writer that cannot use
+    :func:`atomic_write_bytes` (ffmpeg's video, a folder of frames) names its temporary with it, ending in
+    ``.tmp`` (or ``.tmp`` and the target's suffix, for a writer that needs the extension), so that
+    :func:`remove_stale_temporaries` finds it after a kill."""
+    return f".{path.name}.{os.getpid()}."
+
+
+def remove_stale_temporaries(path: Path) -> None:
+    """Temporary files and folders of earlier writes to ``path`` whose process is gone (killed mid-write):
+    ``.NAME.PID.*.tmp`` and ``.NAME.PID.*.tmp`` + ``path``'s suffix."""
+    tails = (".tmp", f".tmp{path.suffix}") if path.suffix else (".tmp",)
     try:
-        names = [p for p in path.parent.glob(f".{glob_escape(path.name)}.*.tmp")]
+        names = [p for p in path.parent.glob(f".{glob_escape(path.name)}.*.tmp*") if p.name.endswith(tails)]
     except OSError:
         return
     for p in names:
@@ -108,9 +114,29 @@ def _remove_stale_temporaries(path: Path) -> None:
         if not pid.isdigit() or int(pid) == os.getpid() or _alive(int(pid)):
             continue
         try:
-            p.unlink()
+            if p.is_dir() and not p.is_symlink():
+                import shutil
+
+                shutil.rmtree(p)
+            else:
+                p.unlink()
         except OSError:
             pass
+
+
+def exchange(a: Path, b: Path) -> bool:
+    """Swap the names ``a`` and ``b`` in one step (Linux renameat2 RENAME_EXCHANGE): a folder replaced
+    this way is never missing. False where the system or the file system cannot (nothing changed)."""
+    import ctypes
+
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        renameat2 = libc.renameat2
+    except (OSError, AttributeError):
+        return False
+    renameat2.argtypes = (ctypes.c_int, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_uint)
+    at_fdcwd, rename_exchange = -100, 2
+    return renameat2(at_fdcwd, os.fsencode(a), at_fdcwd, os.fsencode(b), rename_exchange) == 0
 
 
 def glob_escape(name: str) -> str:

@@ -53,3 +53,74 @@ def test_every_user_file_goes_through_the_atomic_writer():
             if RAW.search(line) and "devnull" not in line:
                 raw.append(f"glintview/{rel}:{n}: {line.strip()}")
     assert raw == [], "writes that bypass glintview.output.atomic_write_bytes:\n" + "\n".join(raw)
+
+
+# The video and folder-of-frames writers cannot go through the atomic writer (ffmpeg writes a named file;
+# a folder is many files): they write under a temporary name beside the target (glintview.output.temp_prefix)
+# and rename it into place. A SIGKILL leaves that temporary; the next write to the same target removes it.
+SEQUENCE_WRITER = """
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from glintview.animate.encode import open_writer
+
+w = open_writer(Path(sys.argv[1]), 10.0)
+for i in range(100000):
+    w.add(np.full((64, 64, 3), (7 * i) % 256, np.uint8))
+    if i == 5:
+        print("writing", flush=True)
+"""
+
+
+def _killed_mid_sequence(target: Path) -> None:
+    import signal
+    import subprocess
+    import sys
+
+    p = subprocess.Popen([sys.executable, "-c", SEQUENCE_WRITER, str(target)], stdout=subprocess.PIPE, text=True,
+                         cwd=REPO)
+    assert p.stdout.readline().strip() == "writing"
+    p.send_signal(signal.SIGKILL)
+    p.wait(timeout=30)
+
+
+def _finish_one(target: Path) -> None:
+    import numpy as np
+
+    from glintview.animate.encode import open_writer
+
+    w = open_writer(target, 10.0)
+    for i in range(3):
+        w.add(np.full((16, 16, 3), 40 * i, np.uint8))
+    assert w.finish() == target
+
+
+@pytest.mark.parametrize("name", ["clip.mp4", "frames"])
+def test_a_killed_sequence_leaves_the_old_output_and_the_next_write_clears_its_temporary(tmp_path, name):
+    import time
+
+    target = tmp_path / name
+    _finish_one(target)
+    before = {p.name: p.read_bytes() for p in ([target] if target.is_file() else sorted(target.iterdir()))}
+    _killed_mid_sequence(target)
+    after = {p.name: p.read_bytes() for p in ([target] if target.is_file() else sorted(target.iterdir()))}
+    assert after == before, "the old output must be untouched by a killed writer"
+    left = [p for p in tmp_path.iterdir() if p.name != name]
+    assert len(left) == 1 and left[0].name.startswith(f".{name}."), left  # its temporary, named by its pid
+    time.sleep(0.5)  # a video's ffmpeg, orphaned, finishes the file it was given
+    _finish_one(target)
+    assert sorted(p.name for p in tmp_path.iterdir()) == [name], "the next write must clear the temporary"
+
+
+def test_a_folder_of_frames_is_swapped_whole(tmp_path):
+    from glintview import output
+
+    a, b = tmp_path / "a", tmp_path / "b"
+    a.mkdir()
+    b.mkdir()
+    (a / "0000.png").write_bytes(b"new")
+    (b / "0000.png").write_bytes(b"old")
+    assert output.exchange(a, b)  # Linux: renameat2 RENAME_EXCHANGE (tmpfs and ext4 both have it)
+    assert (b / "0000.png").read_bytes() == b"new" and (a / "0000.png").read_bytes() == b"old"

@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from glintview.errors import BadInput
-from glintview.output import atomic_write_bytes, current_umask
+from glintview.output import atomic_write_bytes, current_umask, exchange, remove_stale_temporaries, temp_prefix
 
 VIDEO_SUFFIXES = (".mp4", ".webm", ".gif")
 FRAME_FORMATS = ("png", "exr")
@@ -137,7 +137,9 @@ class VideoWriter(Writer):
     def __init__(self, path: Path, fps: float):
         super().__init__(path, fps)
         suffix = path.suffix.lower()
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=f".tmp{suffix}", dir=path.parent)
+        remove_stale_temporaries(path)  # a killed run's video (ffmpeg needs a name, so a kill leaves one)
+        # ffmpeg picks the format by the extension: .NAME.PID.XXXX.tmp.mp4
+        fd, tmp = tempfile.mkstemp(prefix=temp_prefix(path), suffix=f".tmp{path.suffix}", dir=path.parent)
         os.close(fd)
         self.tmp = Path(tmp)
         self._codec, self._params = _FFMPEG[suffix]
@@ -198,7 +200,8 @@ class FolderWriter(Writer):
         self.format = frame_format
         self.needs_hdr = frame_format == "exr"
         self.digits = max(4, len(str(max((total or 1) - 1, 0))))
-        self.tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent))
+        remove_stale_temporaries(path)  # a killed run's folder of frames
+        self.tmp = Path(tempfile.mkdtemp(prefix=temp_prefix(path), suffix=".tmp", dir=path.parent))
 
     def name(self, i: int) -> str:
         return f"{i:0{self.digits}d}.{self.format}"
@@ -222,9 +225,14 @@ class FolderWriter(Writer):
         os.chmod(self.tmp, mode)
         for p in self.tmp.iterdir():
             os.chmod(p, 0o666 & ~current_umask())
+        if self.path.exists() and exchange(self.tmp, self.path):
+            # the new frames and the old swapped in one step: the folder is never missing; the old frames,
+            # now under the temporary name, go (a kill here leaves them to the next write's clean-up)
+            shutil.rmtree(self.tmp, ignore_errors=True)
+            return
         old = None
-        if self.path.exists():
-            old = Path(tempfile.mkdtemp(prefix=f".{self.path.name}.old.", dir=self.path.parent))
+        if self.path.exists():  # no renameat2: two renames, the folder missing for the instant between
+            old = Path(tempfile.mkdtemp(prefix=temp_prefix(self.path), suffix=".tmp", dir=self.path.parent))
             os.rmdir(old)
             os.replace(self.path, old)
         os.replace(self.tmp, self.path)

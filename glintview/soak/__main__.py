@@ -24,9 +24,10 @@ from pathlib import Path
 from glintview.output import atomic_write_bytes
 
 NOT_BUILT = [
-    "writes: .mp4/.webm videos and folders of frames are written under a temporary name and renamed (ffmpeg "
-    "needs a named file), but a SIGKILL leaves that temporary behind, uncleaned; the kill test covers the "
-    "atomic writer (renders, presets, bench, study, screenshots, reports)",
+    "writes: `make soak` kills the atomic writer (renders, presets, bench, study, screenshots, reports) only; "
+    ".mp4/.webm videos and folders of frames (under a temporary name beside the target, renamed into place; "
+    "a folder swapped whole by renameat2) are killed mid-write by tests/test_killwrite.py in `make test`, "
+    "which finds the old output intact and the killed writer's temporary removed by the next write",
     "unreadable files in the corpus of bad input (tests/bad_input/cases.toml, 112 cases with meshes, maps and "
     "environments): the tests run as root, where permissions do not stop a read; a folder given as the scene "
     "file stands in",
