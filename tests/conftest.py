@@ -2,11 +2,18 @@
 suite does: hundreds of contexts in one process leak and crash), with the GL error
 checked before and after every test that uses it."""
 
+import shutil
 from pathlib import Path
 
 import pytest
 
 REPO = Path(__file__).resolve().parent.parent
+# Tests that run a viewer under Xvfb through xvfb-run: marked, and skipped with the reason where it is missing
+# (.ci/run installs it: Debian packages xvfb and xauth).
+UNDER_XVFB = [
+    pytest.mark.window,
+    pytest.mark.skipif(shutil.which("xvfb-run") is None, reason="xvfb-run is not installed: no display for the viewer"),
+]
 FAILURES = REPO / "tests" / "failures"  # images written by tests that fail, for a look
 
 

@@ -8,14 +8,11 @@ report. ``make soak`` makes 1000 saves (glintview/soak/reload.py, docs/reliabili
 
 import shutil
 
-import pytest
-
 from glintview.soak import reload
 
-pytestmark = [
-    pytest.mark.window,
-    pytest.mark.skipif(shutil.which("xvfb-run") is None, reason="xvfb-run is not installed: no display for the viewer"),
-]
+from conftest import UNDER_XVFB
+
+pytestmark = UNDER_XVFB
 
 
 def test_fifty_saves_valid_and_broken(tmp_path):

@@ -4,16 +4,11 @@ switches, A/B toggles, camera moves and preset saves in one viewer under Xvfb.
 ``make soak`` runs it for 20 minutes (glintview/soak/viewer.py, docs/reliability.md).
 """
 
-import shutil
-
-import pytest
-
 from glintview.soak import viewer
 
-pytestmark = [
-    pytest.mark.window,
-    pytest.mark.skipif(shutil.which("xvfb-run") is None, reason="xvfb-run is not installed: no display for the viewer"),
-]
+from conftest import UNDER_XVFB
+
+pytestmark = UNDER_XVFB
 
 
 def test_a_short_scripted_viewer_run(tmp_path):
