@@ -11,7 +11,12 @@ per frame (the Python and UI work outside GL, over its last 1000 frames).
 
 Checked after the warm-up (every method on both sides, and the first fifth of the rounds, or of the
 time): resident memory and live GL objects grow under 1% from the first report after the
-warm-up to the last, and no frame's CPU time is over 10 times the median.
+warm-up to the last, and no frame's CPU time is over 10 times the median beyond the few that
+the machine's own stalls make: a probe process (glintview/soak/noise.py) times fixed work in its
+thread time beside the viewer, and its rate of stalls long enough to lift a median frame over the
+line, times the frames' measured seconds, is the number expected from the machine alone; more
+frames over the line than a Poisson count at that mean reaches 1% of the time fail the run (with no
+stall seen, one frame over the line fails it).
 
 A run by time (``minutes``; ``make soak``: 20) plans more rounds than it
 can do and closes the viewer by SIGTERM when the time is up (the viewer
