@@ -91,6 +91,14 @@ FINDINGS = [
     "script, 4 to 5 ms in all) or loaded. The script used to do seven actions in one frame (a method switch, "
     "the A/B split, a camera move, a preset saved and loaded): 5.5 to 6 ms, 7 to 8 times the median; it now "
     "does one a frame, as a hand does.",
+    "**The stalls come in spells.** The first `make soak` with the probe (commit 22b86b3, 2026-12-16 11:47 "
+    "UTC, 36.5 minutes) met the frame goal by a hair: 8 of 40,152 frames over 10x the median (0.79 ms) against "
+    "3.30 expected from the probe's stalls and 8 allowed; the slowest 35.8 ms (45.3x), the probe's own slowest "
+    "92.3x its median. Six of the eight fell in 60 s between minutes 12 and 13, where the poll (a few stat "
+    "calls, 0.7 ms at most otherwise) and the panel each took 4 to 6 ms in the same frames: a spell of a slow "
+    "machine, not a hitch of one phase. The report now sets each slow frame beside the probe in the same "
+    "second, and each minute beside the probe's share of slow samples in it. (The live GL objects fell from "
+    "82 to 76 in that run's minute 13, and stayed there.)",
 ]
 
 
@@ -268,13 +276,17 @@ def viewer_details(v) -> str:
              "(glintview/soak/live.py); the viewer's CPU time per frame over its last 1000 frames (the viewer "
              "thread's Python and UI work outside GL, in the thread's CPU time).", "",
              "| minute | round | frame | resident memory (KiB) | live GL objects | glibc in use / free (KiB) | "
-             "Python blocks | CPU ms per frame, median | max |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+             "Python blocks | CPU ms per frame, median | max | machine: probe samples over 4x (per 10,000) |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    last_s = 0.0
     for i, r in v.periods(60.0):
         d = v.details[i] if i < len(v.details) else {}
         m, py = d.get("malloc_kb") or {}, d.get("python") or {}
+        busy = v.machine_busy(last_s, r[6])
+        last_s = r[6]
         lines.append(f"| {r[6] / 60:.1f} | {r[0]} | {r[1]} | {r[2]} | {r[3]} | {m.get('in_use', '?')} / "
-                     f"{m.get('free', '?')} | {py.get('blocks', '?')} | {_ms(r[4])} | {_ms(r[5])} |")
+                     f"{m.get('free', '?')} | {py.get('blocks', '?')} | {_ms(r[4])} | {_ms(r[5])} | "
+                     f"{'?' if busy is None else f'{1e4 * busy:.0f}'} |")
     lines += ["", "(The median and max columns are the viewer's own report, by the wall clock; the figures of the "
               "summary are the thread's CPU time, frame by frame.)", ""]
 
@@ -288,9 +300,17 @@ def viewer_details(v) -> str:
         counts = ", ".join(f"{ph[k]} {k}" for k in ("minor faults", "major faults", "waits", "preempted") if k in ph)
         return f" ({times} ms{'; ' + counts if counts else ''})"
 
+    def machine(fr):
+        near = v.machine_near(fr)
+        if near is None:
+            return ""
+        busy = "?" if near["busy"] is None else f"{1e4 * near['busy']:.0f}"
+        return (f"; the probe within 10 ms: slowest {near['probe_ratio']:.1f}x its median, within a second "
+                f"{busy} of 10,000 samples over 4x")
+
     def frame_list(frames):
         return [f"- frame {fr}: {cpu} ms of CPU time{phases(fr)}, {wall} ms by the wall clock, {gcms} ms in the "
-                f"collector: {', '.join(acts) or '(no action)'}" for fr, wall, cpu, gcms, acts in frames]
+                f"collector{machine(fr)}: {', '.join(acts) or '(no action)'}" for fr, wall, cpu, gcms, acts in frames]
 
     lines += [f"The slowest frames after the warm-up (round {v.warm_round}; frames that wrote a report, the "
               f"measurement itself, left out), with the script actions done in them, by the thread's CPU time:", ""]
@@ -312,7 +332,9 @@ def viewer_details(v) -> str:
                   f"what lifts a median frame over the line) came at {_rate(v)} per second of measured time; over the "
                   f"{sum(v.frame_ms) / 1e3:.1f} s the frames measured that is {v.machine_expected:.2f} frames "
                   f"expected, and more than {v.slow_allowed} would happen by chance less than 1% of the time. "
-                  f"Frames over the line: {v.slow_frames}."]
+                  f"Frames over the line: {v.slow_frames}. Over the whole run {1e4 * p.share_over(4.0):.0f} of "
+                  f"10,000 of the probe's samples were over 4x its median (the last column of the table above, "
+                  f"and each slow frame's second, against it)."]
     gcs = v.gc or {}
     if gcs:
         lines += ["", f"The collector over the whole run: {gcs.get('collections')} collections of generations "

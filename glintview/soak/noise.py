@@ -133,6 +133,14 @@ class Probe:
         return {"probe_ratio": ratio, "steal_ms": steal_ms}
 
 
+    def busy_share(self, lo: float, hi: float, k: float = 4.0) -> float | None:
+        """The share of the samples in [lo, hi] (CLOCK_MONOTONIC s) over ``k`` times the median: how
+        congested the machine was then (None: no sample there)."""
+        a = int(np.searchsorted(self.start, lo, "left"))
+        b = int(np.searchsorted(self.start, hi, "right"))
+        return float(np.mean(self.ms[a:b] > k * self.median)) if b > a else None
+
+
 def stall_rate(probe: "Probe", longer_than_ms: float) -> float:
     """Stalls longer than ``longer_than_ms`` (the fixed work's time over its median) per second of the
     probe's measured time: the rate at which the machine takes that much from a thread that is working."""

@@ -111,6 +111,7 @@ class Result:
     cache_kb: int = 0  # the run's cache folder at its end
     phases: dict = field(default_factory=dict)  # frame -> the thread's ms by phase, for each report's slowest
     probe: object = None  # the machine's stalls over the run (glintview/soak/noise.py), if it ran
+    mono0: float = 0.0  # the run's start on CLOCK_MONOTONIC (the probe's clock); rows' seconds count from it
 
     def _warm(self):
         return [r for r in self.rows if r[0] >= self.warm_round] or self.rows[-1:]
@@ -183,6 +184,22 @@ class Result:
         return (self.rc == 0 and self.rss_growth is not None and self.rss_growth < 0.01
                 and self.gl_growth is not None and self.gl_growth < 0.01 and self.frames_ok)
 
+    def machine_near(self, frame: int) -> dict | None:
+        """The probe around a frame of ``phases``: its slowest fixed work within 10 ms of the frame, and the
+        share of its samples over 4x its median within a second (the machine's congestion then)."""
+        ph = self.phases.get(frame)
+        if self.probe is None or not ph or not ph.get("start"):
+            return None
+        t, length = ph["start"], ph["ms"] / 1e3
+        near = self.probe.at(t, length, margin_s=0.010)
+        return {**near, "busy": self.probe.busy_share(t - 1.0, t + length + 1.0)}
+
+    def machine_busy(self, lo_s: float, hi_s: float) -> float | None:
+        """The probe's share of samples over 4x its median between two of the rows' seconds."""
+        if self.probe is None:
+            return None
+        return self.probe.busy_share(self.mono0 + lo_s, self.mono0 + hi_s)
+
     def periods(self, every_s: float = 60.0) -> list:
         """The rows at the end of each period of ``every_s`` seconds (and the last row)."""
         out, mark = [], every_s
@@ -254,7 +271,7 @@ def run(rounds: int, folder=None, progress=None, size: str = "480x320", warm: in
         probe = subprocess.Popen([sys.executable, "-m", "glintview.soak.noise", "--seconds", str(timeout + 60),
                                   "-o", str(probe_file), "--quiet"], stdout=subprocess.DEVNULL,
                                  stderr=subprocess.DEVNULL)
-        t0, wall0 = time.perf_counter(), time.time()
+        t0, wall0, mono0 = time.perf_counter(), time.time(), time.monotonic()
         # the run's own cache folder (skies, method textures): made in the warm-up, gone with the run
         env = {**os.environ, "GLINTVIEW_CACHE_DIR": str(d / "cache")}
         if plain_heap:
@@ -295,7 +312,7 @@ def run(rounds: int, folder=None, progress=None, size: str = "480x320", warm: in
 
         res = Result(0, time.perf_counter() - t0, p.returncode, 0, stderr=err[-2000:], planned=planned,
                      minutes=minutes, stopped=stopped, cache_kb=cache_kb,
-                     probe=noise.Probe(probe_file) if probe_file.exists() else None)
+                     probe=noise.Probe(probe_file) if probe_file.exists() else None, mono0=mono0)
         frames: dict[int, float] = {}
         threads: dict[int, float] = {}
         gcs: dict[int, float] = {}
