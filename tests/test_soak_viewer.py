@@ -26,6 +26,11 @@ def test_a_short_scripted_viewer_run(tmp_path):
     # the machine's stall probe ran beside it (glintview/soak/noise.py), and the judgement has its figures
     assert r.probe is not None and len(r.probe.ms) > 100 and r.machine_expected is not None
     assert all("minor faults" in ph and "start" in ph for ph in r.phases.values())
+    from glintview.viewer.app import SlowPhases
+
+    # the phases add up to the frame's CPU time (each rounded to 1 us; the thread clock's own steps)
+    assert all(abs(sum(ph[k] for k in SlowPhases.PHASES) - ph["ms"]) < 0.05 for ph in r.phases.values()), \
+        [ph for ph in r.phases.values()][:2]
     near = r.machine_near(r.worst[0][0])  # the probe in the slowest frame's second
     assert near is not None and near["probe_ratio"] > 0 and near["busy"] is not None
     assert r.machine_busy(0.0, r.rows[-1][6]) is not None

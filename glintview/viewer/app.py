@@ -47,7 +47,8 @@ def _ignore(*args) -> None:
 class SlowPhases:
     """The slowest frames since the last report, each with its thread time by phase (ms)."""
 
-    PHASES = ("poll and inputs", "script", "panel", "viewport and imgui render", "after GL")
+    PHASES = ("poll and inputs", "script", "panel", "viewport and imgui render", "frame key and asset check",
+              "after GL")
 
     def __init__(self, keep: int = 12):
         self.keep = keep
@@ -338,7 +339,8 @@ class Viewer:
                          self._asset_stamps(now))
             dirty = self._key != self._rendered_key
             full_pixels = self._viewport_px[0] * self._viewport_px[1]
-            cpu_s, cpu_q = time.perf_counter() - t0, time.thread_time() - q0
+            qe = time.thread_time()
+            cpu_s, cpu_q = time.perf_counter() - t0, qe - q0
             # a reload's first image comes at the drag resolution (fast), refined right after
             scale = self.refiner.decide(now, dirty, interacting, full_pixels, quick=reloaded)
             if self.recorder.active:
@@ -371,9 +373,11 @@ class Viewer:
             # waited (a disk's fsync, the scheduler giving the core to another process), not work
             self.thread_ms.append(cpu_q * 1e3)
             # where the thread's time went, for the slowest frames of a report: poll and inputs, the
-            # script's actions, the panel, the viewport and imgui's render, the bookkeeping after GL
+            # script's actions, the panel, the viewport and imgui's render, the frame's key (the probe
+            # camera, the asset files' stamps), the bookkeeping after GL: together the frame's CPU time
             self.phases.note(self.frame, cpu_q * 1e3, ((qa - q0) * 1e3, (qb - qa) * 1e3, (qc - qb) * 1e3,
-                                                       (qd - qc) * 1e3, (time.thread_time() - q3) * 1e3),
+                                                       (qd - qc) * 1e3, (qe - qd) * 1e3,
+                                                       (time.thread_time() - q3) * 1e3),
                              m0 - poll_s if not reloaded else m0, usage_delta(u0, ud))
             self.gc_clock.end_frame()
             self._write_screenshots()
