@@ -51,3 +51,13 @@ def test_the_plan_covers_every_kind_of_action():
     assert kinds >= {"slider", "drag", "set", "compare", "orbit", "pan", "zoom", "reset", "camera", "drag_view",
                      "save_preset", "load_preset", "report"}
     assert {a["value"] for a in acts if a["do"] == "set" and a.get("side") is None} == {"fpp", "zk16", "smooth"}
+
+
+def test_the_light_visits_every_stop():
+    # more skies than the renderer keeps on the GPU (Renderer.MAX_ENVIRONMENTS): its evictions are soaked too
+    from glintview.renderer import Renderer
+
+    acts = viewer.plan(12, ["fpp", "zk16", "smooth"])
+    stops = {a["position"] for a in acts if a["do"] == "slider" and a["key"] == "light.elevation"}
+    assert len(stops) == viewer.LIGHT_STOPS > Renderer.MAX_ENVIRONMENTS
+

@@ -60,7 +60,9 @@ def plan(rounds: int, methods: list[str]) -> list[dict]:
         user: list[dict] = []
         for i, key in enumerate(SLIDERS):
             user.append({"do": "slider", "key": key, "position": round((0.13 + 0.37 * r + 0.29 * i) % 1.0, 4)})
-        stop = (r * 3) % LIGHT_STOPS
+        # a new position every other round, all LIGHT_STOPS in turn (``(r * 3) % 6``, the former formula,
+        # visited two: the GPU's four skies were never evicted)
+        stop = (r // 2) % LIGHT_STOPS
         user.append({"do": "slider", "key": "light.elevation", "position": round((stop + 0.5) / LIGHT_STOPS, 4)})
         user.append({"do": "slider", "key": "light.azimuth", "position": round((stop + 0.25) / LIGHT_STOPS, 4)})
         user.append({"do": "drag", "key": "material.density", "position": round((0.71 * r) % 1.0, 4)})
