@@ -104,14 +104,21 @@ def temp_prefix(path: Path) -> str:
 def remove_stale_temporaries(path: Path) -> None:
     """Temporary files and folders of earlier writes to ``path`` whose process is gone (killed mid-write):
     ``.NAME.PID.*.tmp`` and ``.NAME.PID.*.tmp`` + ``path``'s suffix."""
-    tails = (".tmp", f".tmp{path.suffix}") if path.suffix else (".tmp",)
+    import re
+
+    # exactly PID.RANDOM.tmp[SUFFIX] after ".NAME." (mkstemp's and mkdtemp's 8 characters, or 8 hex digits):
+    # the temporary of another target whose name starts with NAME and a dot (".take.2.PID.x.tmp" of a folder
+    # "take.2", seen from "take") has more fields and is not this target's
+    shape = re.compile(r"(\d+)\.[a-z0-9_]{8}\.tmp" + (f"(?:{re.escape(path.suffix)})?" if path.suffix else "") + "$")
     try:
-        names = [p for p in path.parent.glob(f".{glob_escape(path.name)}.*.tmp*") if p.name.endswith(tails)]
+        names = list(path.parent.glob(f".{glob_escape(path.name)}.*.tmp*"))
     except OSError:
         return
     for p in names:
-        pid = p.name[len(path.name) + 2:].split(".", 1)[0]
-        if not pid.isdigit() or int(pid) == os.getpid() or _alive(int(pid)):
+        m = shape.fullmatch(p.name[len(path.name) + 2:])
+        # a pid of this machine's process namespace: a writer in another one (a container, another NFS
+        # client) looks dead from here; glintview's outputs are a user's own folders, written from one machine
+        if m is None or int(m.group(1)) == os.getpid() or _alive(int(m.group(1))):
             continue
         try:
             if p.is_dir() and not p.is_symlink():
@@ -130,9 +137,8 @@ def exchange(a: Path, b: Path) -> bool:
     import ctypes
 
     try:
-        libc = ctypes.CDLL(None, use_errno=True)
-        renameat2 = libc.renameat2
-    except (OSError, AttributeError):
+        renameat2 = ctypes.CDLL(None).renameat2  # glibc 2.28 and later
+    except (OSError, AttributeError, TypeError):  # no such call, or no C library to load by None (Windows)
         return False
     renameat2.argtypes = (ctypes.c_int, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_uint)
     at_fdcwd, rename_exchange = -100, 2

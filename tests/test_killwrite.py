@@ -114,8 +114,39 @@ def test_a_killed_sequence_leaves_the_old_output_and_the_next_write_clears_its_t
     assert sorted(p.name for p in tmp_path.iterdir()) == [name], "the next write must clear the temporary"
 
 
-def test_a_folder_of_frames_is_swapped_whole(tmp_path):
+def test_only_a_dead_writers_own_temporaries_are_removed(tmp_path):
+    import subprocess
+    import sys
+
     from glintview import output
+
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True,
+                          text=True).stdout.strip()  # a pid whose process has ended
+    target = tmp_path / "take"
+    mine = tmp_path / f".take.{dead}.ab12cd34.tmp"  # a killed writer's temporary folder of "take"
+    mine.mkdir()
+    (mine / "0000.png").write_bytes(b"x")
+    video = tmp_path / f".clip.mp4.{dead}.k3j_9a0z.tmp.mp4"  # a killed video writer's, ffmpeg's extension kept
+    video.write_bytes(b"x")
+    # another target's temporaries: "take.2"'s folder, written now by a live process (pid 1), looks like
+    # ".take." + a dead pid "2" from "take"; a name of another shape; a user's own file
+    other = tmp_path / ".take.2.1.ab12cd34.tmp"
+    other.mkdir()
+    odd = tmp_path / f".take.{dead}.notes.tmp"
+    odd.write_bytes(b"mine")
+    output.remove_stale_temporaries(target)
+    output.remove_stale_temporaries(tmp_path / "clip.mp4")
+    assert not mine.exists() and not video.exists()
+    assert other.exists() and odd.exists()
+
+
+def test_a_folder_of_frames_is_swapped_whole(tmp_path):
+    import sys
+
+    from glintview import output
+
+    if sys.platform != "linux":
+        pytest.skip("renameat2 is Linux's; elsewhere the folder is replaced by two renames")
 
     a, b = tmp_path / "a", tmp_path / "b"
     a.mkdir()

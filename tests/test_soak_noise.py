@@ -20,6 +20,12 @@ def test_the_allowance_is_the_poisson_tail_at_one_percent(mean):
     assert _tail(mean, k + 1) < 0.01  # k + 1 do not
 
 
+def test_a_large_mean_takes_the_normal_quantile_and_ends():
+    # exp(-mean) underflows past ~745: the sum would never end; the normal approximation's 99% point instead
+    k = noise.poisson_allowed(800.0)
+    assert 800 + 2.3 * 800**0.5 < k < 800 + 2.4 * 800**0.5
+
+
 def test_no_stall_seen_allows_nothing():
     assert noise.poisson_allowed(0.0) == 0
 

@@ -2,19 +2,27 @@
 
 A frame's CPU time (time.thread_time) is the viewer's work only if the
 machine gave the thread the cycles it was charged for. These machines are
-virtual (a Firecracker guest with 2 vCPUs shared with other sessions): while
-the host runs something else on our vCPU, the guest's clock goes on and the
-time is charged to whatever thread was running. The guest counts that time
-as *steal* (the 8th column of each ``cpu`` line of /proc/stat), per vCPU.
+virtual (a Firecracker guest with 2 vCPUs shared with other sessions): now
+and then the guest charges a running thread with 10 to 30 ms it did not get,
+with no page fault, wait or preemption in it, and the vCPUs' steal counters
+(the 8th column of each ``cpu`` line of /proc/stat) mostly do not move
+(docs/reliability.md, the findings).
 
 This probe runs in a process of its own for the length of a soak. Every
 ``period_s`` it reads each vCPU's steal and times one fixed piece of pure
-Python work (calibrated to ``work_ms``) in its own thread time. A slow frame
-of the viewer that falls in a moment when the probe's fixed work was slow too,
-or when a vCPU lost time to steal, is a stall of the machine, not work of the
-viewer; ``explain`` says which frames are. The probe's own figure (its
-slowest fixed work over its median) is the floor any frame figure on the
-machine can reach at that time.
+Python work (calibrated to ``work_ms``) in its own thread time, as the
+viewer's frames are timed. Its stalls (its fixed work's time over its
+median) measure how often the machine takes how much from a thread that is
+working: ``stall_rate``. The viewer soak multiplies that rate by the time
+its frames measured to get the number of slow frames the machine makes on
+its own. The probe's own slowest-over-median ratio is not a bound for a
+frame's: the same stall lifts 0.25 ms of work by more times than a longer frame.
+
+Limits of the judgement: the rate comes from the whole run (the viewer's
+start-up and warm-up too) while the frames judged are those after the
+warm-up, and stalls come in spells, so a spell in the warm-up raises the
+allowance and one after it lowers it; and a rate from a few stalls is
+uncertain (four seen: about +-50%), which the 1% tail does not include.
 """
 
 from __future__ import annotations
@@ -79,11 +87,11 @@ def _timed(n: int) -> float:
 def run(seconds: float, out: Path, work_ms: float = WORK_MS, period_s: float = PERIOD_S) -> None:
     """Sample until ``seconds`` have passed or SIGTERM; write ``out`` (.npz): ``start`` (CLOCK_MONOTONIC s),
     ``ms`` (the fixed work's thread time), ``steal`` (ticks per vCPU at each sample), ``work_n``."""
+    stop = [False]
+    signal.signal(signal.SIGTERM, lambda *a: stop.__setitem__(0, True))  # first: a stop while calibrating
     n = calibrate(work_ms)
     starts, mss, steals = array("d"), array("f"), array("q")
     width = len(steal_ticks())
-    stop = [False]
-    signal.signal(signal.SIGTERM, lambda *a: stop.__setitem__(0, True))
     end = time.monotonic() + seconds
     while not stop[0]:
         t = time.monotonic()
@@ -157,22 +165,14 @@ def poisson_allowed(mean: float, p: float = 0.01) -> int:
 
     if mean <= 0:
         return 0
+    if mean > 500:  # exp(-mean) underflows past ~745: the normal approximation, exact enough there
+        return int(math.ceil(mean + 2.3263478740408408 * math.sqrt(mean)))
     k, pmf, below = 0, math.exp(-mean), 0.0  # below: P(X < k)
     while 1.0 - below - pmf >= p:  # P(X >= k + 1) still at least p
         below += pmf
         k += 1
         pmf *= mean / k
     return k
-
-
-def explain(frames: list[dict], probe: Probe, ratio: float = 4.0) -> list[dict]:
-    """Each frame (``start`` s and ``wall_ms``) with the probe around it, and ``machine``: True where the
-    probe's fixed work was over ``ratio`` times its median then, or a vCPU lost time to steal."""
-    out = []
-    for f in frames:
-        near = probe.at(f["start"], f["wall_ms"] / 1e3)
-        out.append({**f, **near, "machine": near["probe_ratio"] > ratio or near["steal_ms"] > 0})
-    return out
 
 
 def main(argv=None) -> int:
@@ -187,6 +187,9 @@ def main(argv=None) -> int:
     if args.quiet:
         return 0
     p = Probe(args.output)
+    if not len(p.ms):
+        print("no samples (stopped at once)")
+        return 1
     print(f"{len(p.ms)} samples: fixed work median {p.median:.3f} ms, slowest {p.worst_ratio:.1f}x the median, "
           f"{100 * p.share_over():.3f}% over 10x; steal {int((p.steal[-1] - p.steal[0]).sum()) * 1000 // USER_HZ} ms")
     return 0

@@ -192,7 +192,8 @@ class Result:
         ph = self.phases.get(frame)
         if self.probe is None or not ph or not ph.get("start"):
             return None
-        t, length = ph["start"], ph["ms"] / 1e3
+        t = ph["start"]
+        length = max(ph.get("end", 0.0) - t, ph["ms"] / 1e3)  # the frame's span by the clock, GL work included
         near = self.probe.at(t, length, margin_s=0.010)
         return {**near, "busy": self.probe.busy_share(t - 1.0, t + length + 1.0)}
 
@@ -223,6 +224,19 @@ def _children(pid: int) -> list[int]:
             return [int(x) for x in f.read().split()]
     except OSError:
         return []
+
+
+def _stop(probe: subprocess.Popen) -> None:
+    """SIGTERM: the probe writes what it measured and ends; killed if it does not within a minute."""
+    import signal
+
+    if probe.poll() is None:
+        probe.send_signal(signal.SIGTERM)
+    try:
+        probe.wait(timeout=60)
+    except subprocess.TimeoutExpired:
+        probe.kill()
+        probe.wait()
 
 
 def viewer_pid(root: int) -> int | None:
@@ -273,40 +287,41 @@ def run(rounds: int, folder=None, progress=None, size: str = "480x320", warm: in
         probe = subprocess.Popen([sys.executable, "-m", "glintview.soak.noise", "--seconds", str(timeout + 60),
                                   "-o", str(probe_file), "--quiet"], stdout=subprocess.DEVNULL,
                                  stderr=subprocess.DEVNULL)
-        t0, wall0, mono0 = time.perf_counter(), time.time(), time.monotonic()
-        # the run's own cache folder (skies, method textures): made in the warm-up, gone with the run
-        env = {**os.environ, "GLINTVIEW_CACHE_DIR": str(d / "cache")}
-        if plain_heap:
-            env["GLINTVIEW_VIEWER_PLAIN_HEAP"] = "1"
-        p = subprocess.Popen(cmd, cwd=d, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
-        # drain the pipes as the run goes (a long run's output must not fill them and stall the viewer)
-        import threading
-
-        outs: dict[str, str] = {}
-        readers = [threading.Thread(target=lambda k, f: outs.__setitem__(k, f.read()), args=(k, f), daemon=True)
-                   for k, f in (("out", p.stdout), ("err", p.stderr))]
-        for t in readers:
-            t.start()
-        stopped = False
-        while p.poll() is None:
-            time.sleep(2.0)
-            elapsed = time.perf_counter() - t0
-            if limit_s is not None and elapsed >= limit_s and not stopped:
-                pid = viewer_pid(p.pid)
-                if pid is not None:
-                    os.kill(pid, signal.SIGTERM)  # the viewer closes as by its window's close button
-                    stopped = True
-            if progress is not None:
-                n = len(list(d.glob("report-*.json")))
-                progress(f"viewer: {n * REPORT_EVERY} of {planned if not minutes else '(by time)'} rounds, "
-                         f"{elapsed:.0f} s" + (f" of {limit_s:.0f}" if limit_s else ""))
-        for t in readers:
-            t.join(timeout=30)
-        probe.send_signal(signal.SIGTERM)  # it writes what it measured and ends
         try:
-            probe.wait(timeout=60)
-        except subprocess.TimeoutExpired:
-            probe.kill()
+            t0, wall0, mono0 = time.perf_counter(), time.time(), time.monotonic()
+            # the run's own cache folder (skies, method textures): made in the warm-up, gone with the run
+            env = {**os.environ, "GLINTVIEW_CACHE_DIR": str(d / "cache")}
+            if plain_heap:
+                env["GLINTVIEW_VIEWER_PLAIN_HEAP"] = "1"
+            p = subprocess.Popen(cmd, cwd=d, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+            # drain the pipes as the run goes (a long run's output must not fill them and stall the viewer)
+            import threading
+
+            outs: dict[str, str] = {}
+            readers = [threading.Thread(target=lambda k, f: outs.__setitem__(k, f.read()), args=(k, f), daemon=True)
+                       for k, f in (("out", p.stdout), ("err", p.stderr))]
+            for t in readers:
+                t.start()
+            stopped = False
+            while p.poll() is None:
+                time.sleep(2.0)
+                elapsed = time.perf_counter() - t0
+                if limit_s is not None and elapsed >= limit_s and not stopped:
+                    pid = viewer_pid(p.pid)
+                    if pid is not None:
+                        try:
+                            os.kill(pid, signal.SIGTERM)  # the viewer closes as by its window's close button
+                        except ProcessLookupError:
+                            pass  # it ended on its own in between
+                        stopped = True
+                if progress is not None:
+                    n = len(list(d.glob("report-*.json")))
+                    progress(f"viewer: {n * REPORT_EVERY} of {planned if not minutes else '(by time)'} rounds, "
+                             f"{elapsed:.0f} s" + (f" of {limit_s:.0f}" if limit_s else ""))
+            for t in readers:
+                t.join(timeout=30)
+        finally:  # the probe ends with the viewer, whatever ended it
+            _stop(probe)
         cache_kb = sum(f.stat().st_size for f in (d / "cache").rglob("*") if f.is_file()) // 1024 \
             if (d / "cache").exists() else 0
         err = outs.get("err", "")

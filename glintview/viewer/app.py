@@ -54,20 +54,22 @@ class SlowPhases:
         self.keep = keep
         self._frames: list[tuple[float, int, tuple]] = []
 
-    def note(self, frame: int, ms: float, phases: tuple, start: float = 0.0, usage: dict | None = None) -> None:
-        """``start``: the frame's start on CLOCK_MONOTONIC (time.monotonic), which every process on the
-        machine shares: a soak lines a slow frame up with what a probe process measured at that moment.
-        ``usage``: what the kernel counted for the thread over the frame's work before GL (``usage_delta``)."""
+    def note(self, frame: int, ms: float, phases: tuple, start: float = 0.0, usage: dict | None = None,
+             end: float = 0.0) -> None:
+        """``start``, ``end``: the frame's span on CLOCK_MONOTONIC (time.monotonic), which every process on
+        the machine shares: a soak lines a slow frame up with what a probe process measured at that moment.
+        ``usage``: what the kernel counted for the thread from the frame's start to its GL work
+        (``usage_delta``: every phase but the bookkeeping after GL)."""
         import heapq
 
-        item = (ms, frame, tuple(round(x, 3) for x in phases), round(start, 6), usage or {})
+        item = (ms, frame, tuple(round(x, 3) for x in phases), (round(start, 6), round(end, 6)), usage or {})
         if len(self._frames) < self.keep:
             heapq.heappush(self._frames, item)
         elif ms > self._frames[0][0]:
             heapq.heapreplace(self._frames, item)
 
     def take(self) -> list:
-        out = [{"frame": f, "ms": round(ms, 3), "start": t, **dict(zip(self.PHASES, ph)), **u}
+        out = [{"frame": f, "ms": round(ms, 3), "start": t[0], "end": t[1], **dict(zip(self.PHASES, ph)), **u}
                for ms, f, ph, t, u in sorted(self._frames, key=lambda x: x[:2], reverse=True)]
         self._frames = []
         return out
@@ -332,14 +334,14 @@ class Viewer:
             qc = time.thread_time()
             interacting = self._viewport_input(view_rect) or self.panel.widgets.active
             imgui.render()
-            qd, ud = time.thread_time(), thread_usage()
+            qd = time.thread_time()
             now = time.monotonic()
             self._maybe_follow_probe()
             self._key = (self.model.revision, self.orbit, self._viewport_px, self.reloader.generation,
                          self._asset_stamps(now))
             dirty = self._key != self._rendered_key
             full_pixels = self._viewport_px[0] * self._viewport_px[1]
-            qe = time.thread_time()
+            qe, ud = time.thread_time(), thread_usage()
             cpu_s, cpu_q = time.perf_counter() - t0, qe - q0
             # a reload's first image comes at the drag resolution (fast), refined right after
             scale = self.refiner.decide(now, dirty, interacting, full_pixels, quick=reloaded)
@@ -378,7 +380,7 @@ class Viewer:
             self.phases.note(self.frame, cpu_q * 1e3, ((qa - q0) * 1e3, (qb - qa) * 1e3, (qc - qb) * 1e3,
                                                        (qd - qc) * 1e3, (qe - qd) * 1e3,
                                                        (time.thread_time() - q3) * 1e3),
-                             m0 - poll_s if not reloaded else m0, usage_delta(u0, ud))
+                             m0 - poll_s if not reloaded else m0, usage_delta(u0, ud), time.monotonic())
             self.gc_clock.end_frame()
             self._write_screenshots()
             self.clock.tick()
