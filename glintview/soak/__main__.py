@@ -252,12 +252,6 @@ def _ms(x) -> str:
     return "?" if x is None else f"{x:.2f}"
 
 
-def _rate(v) -> str:
-    from glintview.soak import noise, viewer
-
-    return f"{noise.stall_rate(v.probe, (viewer.SLOW - 1) * v.median_ms):.3f}"
-
-
 def _machine(v) -> str:
     """The machine's stalls beside the viewer's frames (glintview/soak/noise.py)."""
     p, e = v.probe, v.machine_expected
@@ -327,9 +321,9 @@ def viewer_details(v) -> str:
                   f"piece of pure Python work every {1e3 * noise.PERIOD_S:g} ms in its thread time, as the viewer's frames are timed, "
                   f"{n} times: median {p.median:.3f} ms, slowest {_x(p.worst_ratio)} the median, "
                   f"{100 * p.share_over():.3f}% over 10x; the vCPUs' steal (as the guest counts it) "
-                  f"{int((p.steal[-1] - p.steal[0]).sum()) * 1000 // noise.USER_HZ if n else 0} ms in all. Stalls "
+                  f"{p.steal_ms} ms in all. Stalls "
                   f"longer than {viewer.SLOW - 1:g} median frames ({(viewer.SLOW - 1) * (v.median_ms or 0):.2f} ms, "
-                  f"what lifts a median frame over the line) came at {_rate(v)} per second of measured time; over the "
+                  f"what lifts a median frame over the line) came at {v.machine_rate:.3f} per second of measured time; over the "
                   f"{sum(v.frame_ms) / 1e3:.1f} s the frames measured that is {v.machine_expected:.2f} frames "
                   f"expected, and more than {v.slow_allowed} would happen by chance less than 1% of the time. "
                   f"Frames over the line: {v.slow_frames}. Over the whole run {1e4 * p.share_over(4.0):.0f} of "

@@ -130,15 +130,17 @@ class Probe:
     def share_over(self, k: float = 10.0) -> float:
         return float(np.mean(self.ms > k * self.median)) if len(self.ms) else 0.0
 
+    @property
+    def steal_ms(self) -> int:
+        """The vCPUs' steal over the probe's run, summed (ms, in /proc/stat's ticks)."""
+        return int((self.steal[-1] - self.steal[0]).sum()) * 1000 // USER_HZ if len(self.steal) else 0
+
     def at(self, start: float, length_s: float, margin_s: float = 0.004) -> dict:
         """The probe around a span [start, start + length_s] (widened by ``margin_s``): its slowest fixed
-        work over its median, and the steal (ms, summed over the vCPUs) between the samples around it."""
+        work over its median."""
         lo = int(np.searchsorted(self.start, start - margin_s, "left"))
         hi = int(np.searchsorted(self.start, start + length_s + margin_s, "right"))
-        ratio = float(self.ms[lo:hi].max() / self.median) if hi > lo and self.median > 0 else 0.0
-        a, b = max(lo - 1, 0), min(hi, len(self.start) - 1)
-        steal_ms = float((self.steal[b] - self.steal[a]).sum()) * 1e3 / USER_HZ if len(self.steal) and b > a else 0.0
-        return {"probe_ratio": ratio, "steal_ms": steal_ms}
+        return {"probe_ratio": float(self.ms[lo:hi].max() / self.median) if hi > lo and self.median > 0 else 0.0}
 
 
     def busy_share(self, lo: float, hi: float, k: float = 4.0) -> float | None:
@@ -191,7 +193,7 @@ def main(argv=None) -> int:
         print("no samples (stopped at once)")
         return 1
     print(f"{len(p.ms)} samples: fixed work median {p.median:.3f} ms, slowest {p.worst_ratio:.1f}x the median, "
-          f"{100 * p.share_over():.3f}% over 10x; steal {int((p.steal[-1] - p.steal[0]).sum()) * 1000 // USER_HZ} ms")
+          f"{100 * p.share_over():.3f}% over 10x; steal {p.steal_ms} ms")
     return 0
 
 

@@ -161,11 +161,17 @@ class Result:
         probe's rate of stalls longer than (SLOW - 1) medians (what lifts a median frame over the line;
         a frame doing more work needs less, so this undercounts and the judgement errs strict) times the
         seconds of CPU time the frames measured. None without the probe."""
+        rate = self.machine_rate
+        return None if rate is None else rate * sum(self.frame_ms) / 1e3
+
+    @property
+    def machine_rate(self) -> float | None:
+        """The probe's stalls longer than (SLOW - 1) median frames, per second of its measured time."""
         from glintview.soak import noise
 
         if self.probe is None or not self.frame_ms or not self.median_ms:
             return None
-        return noise.stall_rate(self.probe, (SLOW - 1) * self.median_ms) * sum(self.frame_ms) / 1e3
+        return noise.stall_rate(self.probe, (SLOW - 1) * self.median_ms)
 
     @property
     def slow_allowed(self) -> int:

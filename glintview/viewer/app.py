@@ -54,22 +54,23 @@ class SlowPhases:
         self.keep = keep
         self._frames: list[tuple[float, int, tuple]] = []
 
-    def note(self, frame: int, ms: float, phases: tuple, start: float = 0.0, usage: dict | None = None,
+    def note(self, frame: int, ms: float, phases: tuple, start: float = 0.0, usage: tuple | None = None,
              end: float = 0.0) -> None:
         """``start``, ``end``: the frame's span on CLOCK_MONOTONIC (time.monotonic), which every process on
         the machine shares: a soak lines a slow frame up with what a probe process measured at that moment.
-        ``usage``: what the kernel counted for the thread from the frame's start to its GL work
-        (``usage_delta``: every phase but the bookkeeping after GL)."""
+        ``usage``: two ``thread_usage`` readings, the frame's start and its GL work (every phase but the
+        bookkeeping after GL); turned into counts (``usage_delta``) only for the frames kept."""
         import heapq
 
-        item = (ms, frame, tuple(round(x, 3) for x in phases), (round(start, 6), round(end, 6)), usage or {})
+        item = (ms, frame, phases, (start, end), usage)
         if len(self._frames) < self.keep:
             heapq.heappush(self._frames, item)
         elif ms > self._frames[0][0]:
             heapq.heapreplace(self._frames, item)
 
     def take(self) -> list:
-        out = [{"frame": f, "ms": round(ms, 3), "start": t[0], "end": t[1], **dict(zip(self.PHASES, ph)), **u}
+        out = [{"frame": f, "ms": round(ms, 3), "start": round(t[0], 6), "end": round(t[1], 6),
+                **{k: round(x, 3) for k, x in zip(self.PHASES, ph)}, **(usage_delta(*u) if u else {})}
                for ms, f, ph, t, u in sorted(self._frames, key=lambda x: x[:2], reverse=True)]
         self._frames = []
         return out
@@ -380,7 +381,7 @@ class Viewer:
             self.phases.note(self.frame, cpu_q * 1e3, ((qa - q0) * 1e3, (qb - qa) * 1e3, (qc - qb) * 1e3,
                                                        (qd - qc) * 1e3, (qe - qd) * 1e3,
                                                        (time.thread_time() - q3) * 1e3),
-                             m0 - poll_s if not reloaded else m0, usage_delta(u0, ud), time.monotonic())
+                             m0 - poll_s if not reloaded else m0, (u0, ud), time.monotonic())
             self.gc_clock.end_frame()
             self._write_screenshots()
             self.clock.tick()
