@@ -110,6 +110,10 @@ class MapTextures:
             if isinstance(member, moderngl.Uniform):
                 member.value = unit
 
+    def held(self) -> int:
+        """The textures held now (one per map file and filter in use)."""
+        return len(self._textures)
+
     def release(self) -> None:
         for tex in self._textures.values():
             tex.release()

@@ -419,6 +419,14 @@ class Renderer:
         data = self.ldr_fbo.read(components=3)
         return np.frombuffer(data, dtype="u1").reshape(h, w, 3)[::-1].copy()
 
+    def held(self) -> dict[str, int]:
+        """What the renderer's caches hold now, by kind: a soak's report sets the live GL objects beside it."""
+        return {"environments": len(self._environments), "meshes": len(self._meshes),
+                "mesh vertex arrays": len(self._vaos), "fullscreen vertex arrays": len(self._fullscreen),
+                "method textures": len(self._textures), "maps": self.maps.held(),
+                "programs": len(self.library.handles), "shadow map": int(self._shadow is not None),
+                "render targets": int(self.size is not None)}
+
     # ------------------------------------------------------------ cleanup
     def _release_targets(self):
         if self.hdr_fbo is not None:

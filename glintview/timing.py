@@ -226,6 +226,10 @@ class GpuTimer:
         """Before a frame's passes, with the programs it draws with (the renderer calls it)."""
         self.frames.begin(programs)
 
+    def held(self) -> int:
+        """The GL queries made so far (a ring per pass; kept until close)."""
+        return len(self._all)
+
     def _query(self, name: str) -> int | None:
         if name not in self._free:
             self._free[name] = self.gl.gen(self.ring)

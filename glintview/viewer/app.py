@@ -733,10 +733,17 @@ class Viewer:
             # long run does not hold all of them: the soaks join the reports' shares)
             "script_log": self._take(self.runner.log) if self.runner else [],
             "script_edits": self._take(self.runner.edits) if self.runner else [],
-            "resources": _resources(),
+            "resources": {**_resources(), "held": self._held()},
         }
         atomic_write_bytes(path, json.dumps(data, indent=1, default=str).encode("utf-8"))
 
+
+    def _held(self) -> dict[str, int]:
+        """What the viewer's caches hold (its renderer's, the A/B pair's timers and the window's textures):
+        what the live GL objects in the same report are made of."""
+        held = dict(self.renderer.held())
+        held["timer queries"] = sum(t.held() for t in self.timers.values() if hasattr(t, "held"))
+        return held
 
     @staticmethod
     def _take(items: list) -> list:
