@@ -190,7 +190,15 @@ class Renderer:
     def background_program(self):
         return self.library.program("fullscreen.vert", "background.frag")
 
-    MAX_ENVIRONMENTS = 4  # GPU copies kept: a light animated under the sky makes a sky per frame
+    # GPU copies kept, most recently used last: at most MAX_ENVIRONMENTS and ENVIRONMENT_BYTES of textures
+    # (the most recent one always). A light animated under the sky makes a sky per frame (4 MB of textures each),
+    # so there must be a bound; but an LRU of 4 with a light that comes back to 6 places missed on every
+    # visit (a re-upload each: the viewer soak's memory swung by 10 MB while it did, docs/reliability.md).
+    # 8 is also how many the in-memory array cache keeps (glintview/environment/cache.py MEMORY_ENTRIES),
+    # so what is on the GPU is what is in memory. The byte bound is for users' images: an 8192 x 4096
+    # .hdr is over 0.5 GB of textures with its mips.
+    MAX_ENVIRONMENTS = 8
+    ENVIRONMENT_BYTES = 1 << 30
 
     def environment(self, values):
         """The GL textures of ``values``' environment (glintview.environment), made at first use."""
@@ -215,7 +223,9 @@ class Renderer:
                 notice(note)
             gpu = EnvironmentTextures(self.ctx, env)
         self._environments[key] = gpu  # most recently used last
-        while len(self._environments) > self.MAX_ENVIRONMENTS:
+        while len(self._environments) > 1 and (
+                len(self._environments) > self.MAX_ENVIRONMENTS
+                or sum(g.nbytes for g in self._environments.values()) > self.ENVIRONMENT_BYTES):
             self._environments.pop(next(iter(self._environments))).release()
         return gpu
 

@@ -54,10 +54,13 @@ def test_the_plan_covers_every_kind_of_action():
 
 
 def test_the_light_visits_every_stop():
-    # more skies than the renderer keeps on the GPU (Renderer.MAX_ENVIRONMENTS): its evictions are soaked too
+    # all six (the former formula visited two), and no more than the renderer keeps on the GPU
+    # (Renderer.MAX_ENVIRONMENTS): after the warm-up no stop's sky is uploaded again, as for a user whose
+    # light comes back to where it was (evictions: tests/test_renderer_environments.py)
     from glintview.renderer import Renderer
 
     acts = viewer.plan(12, ["fpp", "zk16", "smooth"])
     stops = {a["position"] for a in acts if a["do"] == "slider" and a["key"] == "light.elevation"}
-    assert len(stops) == viewer.LIGHT_STOPS > Renderer.MAX_ENVIRONMENTS
+    assert len(stops) == viewer.LIGHT_STOPS
+    assert viewer.LIGHT_STOPS + 1 <= Renderer.MAX_ENVIRONMENTS  # the scene's own light besides
 

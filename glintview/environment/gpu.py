@@ -62,6 +62,14 @@ class EnvironmentTextures:
         self._sh = np.ascontiguousarray(env.sh, np.float32).tobytes()
 
     @property
+    def nbytes(self) -> int:
+        """The textures' storage (float32 texels, mip chains included): what a cache of them is bounded by."""
+        bg = self.background.width * self.background.height * 4 // 3  # a full chain: 4/3 of the base
+        spec = sum(level.shape[0] * level.shape[1] for level in self.env.specular)
+        brdf = self.brdf.width * self.brdf.height
+        return 4 * (3 * (bg + spec) + 2 * brdf)
+
+    @property
     def textures(self) -> tuple[moderngl.Texture, ...]:
         return self.background, self.specular, self.brdf
 

@@ -48,7 +48,7 @@ SLIDERS = ("material.density", "material.roughness")
 # back to where it was: the snow scene's sky is made per sun direction and cached on disk (a few MB
 # each, glintview/environment/cache.py), so a light at a new place every round would write a new file
 # every round (the soak's own cache folder: docs/reliability.md).
-LIGHT_STOPS = 6  # with the scene's own light, 7 skies: within the cache's 8 in memory
+LIGHT_STOPS = 6  # with the scene's own light, 7 skies: within the 8 the cache keeps in memory and the GPU keeps
 
 
 def plan(rounds: int, methods: list[str]) -> list[dict]:
@@ -61,7 +61,7 @@ def plan(rounds: int, methods: list[str]) -> list[dict]:
         for i, key in enumerate(SLIDERS):
             user.append({"do": "slider", "key": key, "position": round((0.13 + 0.37 * r + 0.29 * i) % 1.0, 4)})
         # a new position every other round, all LIGHT_STOPS in turn (``(r * 3) % 6``, the former formula,
-        # visited two: the GPU's four skies were never evicted)
+        # visited two); their skies fit the renderer's GPU cache (Renderer.MAX_ENVIRONMENTS)
         stop = (r // 2) % LIGHT_STOPS
         user.append({"do": "slider", "key": "light.elevation", "position": round((stop + 0.5) / LIGHT_STOPS, 4)})
         user.append({"do": "slider", "key": "light.azimuth", "position": round((stop + 0.25) / LIGHT_STOPS, 4)})

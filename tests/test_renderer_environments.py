@@ -1,0 +1,73 @@
+"""The renderer's environments on the GPU (Renderer.environment): a light that comes back to where it was
+finds its sky still there, more skies than the bound release the oldest (their textures with them), and
+the byte bound keeps the most recent one at least."""
+
+import pytest
+
+from glintview import scene as scene_mod
+from glintview.environment import gpu as gpu_mod
+from glintview.renderer import Renderer
+from glintview.soak import live
+
+
+@pytest.fixture
+def renderer(session, env_cache):
+    r = Renderer(session.ctx, session.library, session.catalog)
+    yield r
+    r.release()
+
+
+@pytest.fixture
+def made(monkeypatch):
+    """How many EnvironmentTextures were made (each one an upload)."""
+    count = []
+    real = gpu_mod.EnvironmentTextures.__init__
+
+    def counting(self, *a, **k):
+        count.append(1)
+        real(self, *a, **k)
+
+    monkeypatch.setattr(gpu_mod.EnvironmentTextures, "__init__", counting)
+    return count
+
+
+def sky_values(session, elevation):
+    s = scene_mod.parse({"geometry": {"generator": "plane", "args": {}}, "light": {"elevation": elevation},
+                         "environment": {"map": "sky"},
+                         "camera": {"top": {"position": [0.0, -3.0, 2.0], "target": [0.0, 0.0, 0.0]}}}, session.registry, "sky test scene")
+    return s.values
+
+
+def test_a_light_that_comes_back_to_six_places_uploads_six_skies(session, renderer, made):
+    # the viewer soak's light visits 6 stops in turn; an LRU of 4 missed on every visit (a re-upload each)
+    values = [sky_values(session, 10.0 + 12.0 * k) for k in range(6)]
+    for _ in range(3):
+        for v in values:
+            renderer.environment(v)
+    assert len(made) == 6
+    assert renderer.held()["environments"] == 6
+
+
+def test_more_skies_than_the_bound_release_the_oldest_and_their_textures(session, renderer, made):
+    n = Renderer.MAX_ENVIRONMENTS + 2
+    values = [sky_values(session, 5.0 + 7.0 * k) for k in range(n)]
+    for v in values:
+        renderer.environment(v)
+    first = live.gl_objects()
+    for v in values:  # cyclic: every one misses, each upload releases one
+        renderer.environment(v)
+    assert len(made) == 2 * n
+    assert renderer.held()["environments"] == Renderer.MAX_ENVIRONMENTS
+    assert live.gl_objects()["Texture"] == first["Texture"]
+
+
+def test_the_byte_bound_keeps_the_most_recent_environment(session, renderer, made):
+    renderer.ENVIRONMENT_BYTES = 1  # smaller than any sky
+    a, b = sky_values(session, 20.0), sky_values(session, 50.0)
+    before = live.gl_objects()["Texture"]
+    gpu_a = renderer.environment(a)
+    assert renderer.environment(a) is gpu_a and renderer.held()["environments"] == 1
+    renderer.environment(b)
+    assert renderer.held()["environments"] == 1
+    assert len(made) == 2
+    assert live.gl_objects()["Texture"] == before + len(gpu_a.textures)  # a's released, b's live
