@@ -11,10 +11,50 @@ import ctypes
 from glintview import rawgl
 
 KINDS = ("Program", "Shader", "Texture", "Buffer", "Framebuffer", "VertexArray", "Renderbuffer", "Query")
+# How a fresh name of each kind is made and deleted: it tells how far the names in use reach.
+_FRESH = {"Texture": "Textures", "Buffer": "Buffers", "Framebuffer": "Framebuffers",
+          "VertexArray": "VertexArrays", "Renderbuffer": "Renderbuffers", "Query": "Queries"}
+GL_VERTEX_SHADER = 0x8B31
+FLOOR = 8192  # names scanned at least
+TAIL = 1024  # past the fresh name, scanned further while this many names hold a live one
 
 
-def gl_objects(limit: int = 8192) -> dict[str, int] | None:
-    """Live objects of each kind among the names 1..limit in the current context (glIs*); None without GL."""
+def _fresh_name(lib, kind: str) -> int:
+    """A name of ``kind`` made now and deleted at once (0 where it cannot be made). Mesa never hands a
+    deleted name out again (its next name is one past the highest ever made: the viewer soak's skies,
+    uploaded again and again, had taken texture names past 8192 by its minute 13, and a scan of 1..8192
+    then missed 15 live textures, which read as a fall of its GL objects); another GL may reuse the lowest
+    free one, which the scan's tail (gl_objects) is for."""
+    c_uint = ctypes.c_uint
+    try:
+        if kind in _FRESH:
+            gen = rawgl.function(lib, f"glGen{_FRESH[kind]}", None, ctypes.c_int, ctypes.POINTER(c_uint))
+            delete = rawgl.function(lib, f"glDelete{_FRESH[kind]}", None, ctypes.c_int, ctypes.POINTER(c_uint))
+            name = c_uint(0)
+            gen(1, ctypes.byref(name))
+            delete(1, ctypes.byref(name))
+            return name.value
+        if kind == "Program":
+            make = rawgl.function(lib, "glCreateProgram", c_uint)
+            name = make()
+            rawgl.function(lib, "glDeleteProgram", None, c_uint)(name)
+            return name
+        if kind == "Shader":
+            make = rawgl.function(lib, "glCreateShader", c_uint, ctypes.c_uint)
+            name = make(GL_VERTEX_SHADER)
+            rawgl.function(lib, "glDeleteShader", None, c_uint)(name)
+            return name
+    except AttributeError:
+        pass
+    return 0
+
+
+def gl_objects() -> dict[str, int] | None:
+    """Live objects of each kind in the current context (glIs* over the names in use); None without GL.
+
+    The names scanned reach past a fresh name of the kind (at least 1..FLOOR), and on while the last
+    TAIL names scanned hold a live object: names are not reused on Mesa, so a long run's reach past any
+    fixed limit."""
     lib = rawgl.library()
     if lib is None:
         return None
@@ -24,7 +64,18 @@ def gl_objects(limit: int = 8192) -> dict[str, int] | None:
             f = rawgl.function(lib, f"glIs{kind}", ctypes.c_ubyte, ctypes.c_uint)
         except AttributeError:
             continue
-        out[kind] = sum(1 for i in range(1, limit + 1) if f(i))
+        top = max(FLOOR, _fresh_name(lib, kind) + TAIL)
+        count, name = 0, 0
+        while True:
+            tail = 0
+            for name in range(name + 1, top + 1):
+                if f(name):
+                    count += 1
+                    tail += name > top - TAIL
+            if not tail:
+                break
+            top += TAIL
+        out[kind] = count
     out["total"] = sum(out.values())
     return out
 

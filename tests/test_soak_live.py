@@ -1,0 +1,39 @@
+"""glintview/soak/live.py: the live GL objects a soak reports are all of them, however far their names
+reach (Mesa never reuses a deleted name: a long run's names pass any fixed limit)."""
+
+import ctypes
+
+from glintview import rawgl
+from glintview.soak import live
+
+
+def burn_names(kind_plural: str, n: int) -> None:
+    """Make and delete ``n`` names, so the next one made is past them (Mesa)."""
+    lib = rawgl.library()
+    names = (ctypes.c_uint * n)()
+    rawgl.function(lib, f"glGen{kind_plural}", None, ctypes.c_int, ctypes.POINTER(ctypes.c_uint))(n, names)
+    rawgl.function(lib, f"glDelete{kind_plural}", None, ctypes.c_int, ctypes.POINTER(ctypes.c_uint))(n, names)
+
+
+def test_objects_named_past_the_scan_floor_are_counted(ctx):
+    before = live.gl_objects()
+    burn_names("Textures", live.FLOOR + 500)
+    burn_names("Buffers", live.FLOOR + 500)
+    tex, buf = ctx.texture((4, 4), 3), ctx.buffer(reserve=16)
+    try:
+        assert tex.glo > live.FLOOR and buf.glo > live.FLOOR  # the case: names past the floor
+        after = live.gl_objects()
+        assert after["Texture"] == before["Texture"] + 1
+        assert after["Buffer"] == before["Buffer"] + 1
+        assert after["total"] == before["total"] + 2
+    finally:
+        tex.release()
+        buf.release()
+    assert live.gl_objects() == before
+
+
+def test_a_fresh_name_is_deleted_again(ctx):
+    before = live.gl_objects()
+    for kind in live.KINDS:
+        assert live._fresh_name(rawgl.library(), kind) > 0, kind
+    assert live.gl_objects() == before
