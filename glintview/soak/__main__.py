@@ -28,6 +28,9 @@ NOT_BUILT = [
     ".mp4/.webm videos and folders of frames (under a temporary name beside the target, renamed into place; "
     "a folder swapped whole by renameat2) are killed mid-write by tests/test_killwrite.py in `make test`, "
     "which finds the old output intact and the killed writer's temporary removed by the next write",
+    "a light dragged under the sky: each sun direction is a sky of its own, made (or read from the cache) and "
+    "uploaded in the frame, and the soak's light jumps between 6 places instead (the renderer keeps 8 skies "
+    "on the GPU; tests/test_renderer_environments.py cycles more through it)",
     "unreadable files in the corpus of bad input (tests/bad_input/cases.toml, 112 cases with meshes, maps and "
     "environments): the tests run as root, where permissions do not stop a read; a folder given as the scene "
     "file stands in",
@@ -98,7 +101,25 @@ FINDINGS = [
     "calls, 0.7 ms at most otherwise) and the panel each took 4 to 6 ms in the same frames: a spell of a slow "
     "machine, not a hitch of one phase. The report now sets each slow frame beside the probe in the same "
     "second, and each minute beside the probe's share of slow samples in it. (The live GL objects fell from "
-    "82 to 76 in that run's minute 13, and stayed there.)",
+    "82 to 76 in that run's minute 13, and stayed there: the next finding.)",
+    "**The live GL objects did not fall: the count missed them.** In every viewer soak before commit 7ef72f6 "
+    "the live GL objects fell at minute 13 (82 to 76, or to 67 and 64) and never rose again. Mesa never hands "
+    "out a deleted name again, and the count read the names 1..8192 only. With skies uploaded again and "
+    "again (below), texture names passed 8192: between rounds 945 and 955 the textures counted fell from 20 "
+    "to 5 while the renderer's caches held the same (4 environments, 2 method textures, the shadow map and "
+    "the render targets; each report now says what they hold, `held`). The count now reads past a fresh name "
+    "of each kind, and on while the last names read hold a live one (glintview/soak/live.py; "
+    "tests/test_soak_live.py names objects past 8192). Measured with `python -m glintview.soak.viewer "
+    "--rounds 1150` at commit 08b402e (the per-kind counts and `held` of each report).",
+    "**Four skies on the GPU for six light positions.** The renderer kept the 4 most recently used "
+    "environments on the GPU, and the soak's light comes back to 6 places in turn (7 skies with the scene's "
+    "own): every visit missed and uploaded its sky again (3 textures, 4 MB). Resident memory then swung "
+    "between reports (294 to 307 MB after round 285 in the run above, with a period of 10 rounds) and read "
+    "+1.9% over that run and +2.2% in the 20-minute soak at commit 5f5b0a8. The renderer now keeps 8 (as many "
+    "as the in-memory array cache, glintview/environment/cache.py) within 1 GiB of textures, the most recent "
+    "one always (glintview/renderer.py; tests/test_renderer_environments.py: 6 stops make 6 uploads, a cycle "
+    "past the bound releases the oldest and their textures). A light dragged across the sky still makes a sky "
+    "per frame; the soak's light does not drag (Not built yet, below).",
 ]
 
 

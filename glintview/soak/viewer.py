@@ -402,8 +402,13 @@ def main(argv=None) -> int:
                     help="the viewer without gc.freeze and its glibc settings (to measure what they do)")
     args = ap.parse_args(argv)
     r = run(args.rounds, progress=lambda s: print(s, file=sys.stderr), minutes=args.minutes, plain_heap=args.plain_heap)
-    for row in r.rows:
+    last = None
+    for row, detail in zip(r.rows, r.details):
         print(row)
+        objects = (detail.get("gl_objects"), detail.get("held"))
+        if objects != last:  # what the GL objects are, and what the caches hold, where either changed
+            print("  GL objects", objects[0], "held", objects[1])
+        last = objects
     for w in r.worst:
         print("slow frame", w)
     for w in r.worst_wall:
