@@ -313,7 +313,8 @@ def viewer_details(v) -> str:
 
         times = ", ".join(f"{k} {ph[k]:.1f}" for k in SlowPhases.PHASES if k in ph)
         counts = ", ".join(f"{ph[k]} {k}" for k in ("minor faults", "major faults", "waits", "preempted") if k in ph)
-        return f" ({times} ms{'; ' + counts if counts else ''})"
+        parts = ", ".join(f"{name} {ms:.1f}" for name, ms in (ph.get("panel parts") or {}).items())
+        return f" ({times} ms{'; the panel: ' + parts + ' ms' if parts else ''}{'; ' + counts if counts else ''})"
 
     def machine(fr):
         near = v.machine_near(fr)

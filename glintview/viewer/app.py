@@ -49,20 +49,22 @@ class SlowPhases:
 
     PHASES = ("poll and inputs", "script", "panel", "viewport and imgui render", "frame key and asset check",
               "after GL")
+    PANEL_PARTS = 3  # the panel's costliest parts kept for each slow frame
 
     def __init__(self, keep: int = 12):
         self.keep = keep
         self._frames: list[tuple[float, int, tuple]] = []
 
     def note(self, frame: int, ms: float, phases: tuple, start: float = 0.0, usage: tuple | None = None,
-             end: float = 0.0) -> None:
+             end: float = 0.0, panel: list | tuple = ()) -> None:
         """``start``, ``end``: the frame's span on CLOCK_MONOTONIC (time.monotonic), which every process on
         the machine shares: a soak lines a slow frame up with what a probe process measured at that moment.
         ``usage``: two ``thread_usage`` readings, the frame's start and its GL work (every phase but the
-        bookkeeping after GL); turned into counts (``usage_delta``) only for the frames kept."""
+        bookkeeping after GL); turned into counts (``usage_delta``) only for the frames kept. ``panel``: the
+        panel's parts, (name, thread seconds) in order (Panel.parts)."""
         import heapq
 
-        item = (ms, frame, phases, (start, end), usage)
+        item = (ms, frame, phases, (start, end), usage, panel)
         if len(self._frames) < self.keep:
             heapq.heappush(self._frames, item)
         elif ms > self._frames[0][0]:
@@ -70,8 +72,10 @@ class SlowPhases:
 
     def take(self) -> list:
         out = [{"frame": f, "ms": round(ms, 3), "start": round(t[0], 6), "end": round(t[1], 6),
-                **{k: round(x, 3) for k, x in zip(self.PHASES, ph)}, **(usage_delta(*u) if u else {})}
-               for ms, f, ph, t, u in sorted(self._frames, key=lambda x: x[:2], reverse=True)]
+                **{k: round(x, 3) for k, x in zip(self.PHASES, ph)}, **(usage_delta(*u) if u else {}),
+                "panel parts": {name: round(sec * 1e3, 3) for name, sec in
+                                sorted(panel, key=lambda p: p[1], reverse=True)[:self.PANEL_PARTS]}}
+               for ms, f, ph, t, u, panel in sorted(self._frames, key=lambda x: x[:2], reverse=True)]
         self._frames = []
         return out
 
@@ -381,7 +385,7 @@ class Viewer:
             self.phases.note(self.frame, cpu_q * 1e3, ((qa - q0) * 1e3, (qb - qa) * 1e3, (qc - qb) * 1e3,
                                                        (qd - qc) * 1e3, (qe - qd) * 1e3,
                                                        (time.thread_time() - q3) * 1e3),
-                             m0 - poll_s if not reloaded else m0, (u0, ud), time.monotonic())
+                             m0 - poll_s if not reloaded else m0, (u0, ud), time.monotonic(), self.panel.parts)
             self.gc_clock.end_frame()
             self._write_screenshots()
             self.clock.tick()

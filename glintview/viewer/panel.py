@@ -10,6 +10,8 @@ of the picture itself.
 
 from __future__ import annotations
 
+import time
+
 from imgui_bundle import imgui
 
 from glintview import views
@@ -30,6 +32,7 @@ COMPARE_WITH = "zk16"
 
 class Panel:
     def __init__(self, viewer):
+        self.parts: list[tuple[str, float]] = []  # the last draw's parts: (name, thread seconds)
         self.v = viewer
         self.widgets = ParamWidgets(viewer.model)
         self.preset_path = presets.default_path(viewer.model.scene)
@@ -92,6 +95,14 @@ class Panel:
     # ------------------------------------------------------------ frame
     def draw(self, rect: tuple[float, float, float, float]) -> None:
         x, y, w, h = rect
+        clock = time.thread_time
+        marks = [clock()]
+        parts = []
+
+        def mark(name: str) -> None:  # the thread's time in each part: a slow frame's record names the part
+            marks.append(clock())
+            parts.append((name, marks[-1] - marks[-2]))
+
         imgui.set_next_window_pos(imgui.ImVec2(x, y))
         imgui.set_next_window_size(imgui.ImVec2(w, h))
         imgui.begin("glintview##panel", None, WINDOW_FLAGS)
@@ -99,10 +110,12 @@ class Panel:
         self.widgets.active = False
         self.widgets.label_width = self._label_width(w)
         self._status()
+        mark("status")
         self._problems()
         if self._header("Camera"):
             self._camera()
         self._compare_banner()
+        mark("camera")
         m = self.v.model
         values = m.values[m.editing]
         if m.scene is not self._scene_seen:  # a preset was loaded: pairs link by their new values
@@ -112,6 +125,7 @@ class Panel:
         for section in self._sections_for(values):
             if self._header(section.title):
                 self._section(section)
+            mark(section.title)
         if self._header("Compare A/B", False):
             self._compare()
         if self._header("Presets and capture", False):
@@ -120,12 +134,16 @@ class Panel:
             record.draw(self.v)
         if self._header("Shaders", False):
             self._shaders()
+        mark("compare, presets, record, shaders")
         if self._header("Timings"):
             shown = self.v.timers_shown()
             version = (self.v.render_count, sum(len(d) for t in shown.values() for d in t.samples.values()))
             self.chart.draw(shown, self.v.timer_kind, self.v.renderer_name, self.v.clock,
                             imgui.get_content_region_avail().x, version)
+        mark("timings")
         imgui.end()
+        mark("end")
+        self.parts = parts  # (name, thread seconds) of the last draw, in order
 
     # ------------------------------------------------------------ parts
     def _status(self) -> None:
