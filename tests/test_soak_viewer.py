@@ -4,6 +4,8 @@ switches, A/B toggles, camera moves and preset saves in one viewer under Xvfb.
 ``make soak`` runs it for 20 minutes (glintview/soak/viewer.py, docs/reliability.md).
 """
 
+import pytest
+
 from glintview.soak import viewer
 
 from conftest import UNDER_XVFB
@@ -64,3 +66,29 @@ def test_the_light_visits_every_stop():
     assert len(stops) == viewer.LIGHT_STOPS
     assert viewer.LIGHT_STOPS + 1 <= Renderer.MAX_ENVIRONMENTS  # the scene's own light besides
 
+
+
+def _rows(rss_of, last=595):
+    # (round, frame, rss KiB, GL objects, cpu median, cpu max, seconds), a report every REPORT_EVERY rounds
+    return [(r, 10 * r, rss_of(r), 80, 0.8, 5.0, float(r)) for r in range(viewer.REPORT_EVERY, last + 1,
+                                                                        viewer.REPORT_EVERY)]
+
+
+def test_memory_is_compared_at_the_same_point_of_the_cycle():
+    # a swing of 2% between reports in two states (the A/B split on at every other one) is not growth
+    swing = viewer.Result(0, 0.0, 0, 120, rows=_rows(lambda r: 300_000 + (6_000 if r % 10 == 0 else 0)))
+    first, last = swing.compared()
+    assert first[0] == 120 and last[0] == 540 and first[0] % viewer.CYCLE == 0 == last[0] % viewer.CYCLE
+    assert swing.rss_growth == 0.0
+    assert swing.rss_growth_any == pytest.approx(-0.0196, abs=1e-3)  # 120 had the split on, 595 not
+    assert swing.rss_range == (300_000, 306_000)
+    # growth of 2% over the run shows between reports of one state too
+    leak = viewer.Result(0, 0.0, 0, 120, rows=_rows(lambda r: 300_000 + 15 * r + (6_000 if r % 10 == 0 else 0)))
+    assert leak.rss_growth == pytest.approx(15 * (540 - 120) / 307_800, rel=1e-6)
+    assert leak.rss_growth > 0.01
+
+
+def test_a_run_shorter_than_two_cycles_compares_its_first_and_last_reports():
+    short = viewer.Result(0, 0.0, 0, 20, rows=_rows(lambda r: 300_000 + r, last=100))
+    first, last = short.compared()
+    assert (first[0], last[0]) == (20, 100)

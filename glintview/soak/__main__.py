@@ -229,13 +229,13 @@ def main(argv=None) -> int:
         else:
             v = viewer.run(0, progress=progress, minutes=args.viewer_minutes)
         progress("")
-        g, m, w = v.rss_growth, v.gl_growth, v.worst_frame_ratio
+        w = v.worst_frame_ratio
         how = (f"a scripted run of {v.seconds / 60:.1f} minutes ({v.rounds} rounds"
                + (", closed by SIGTERM at the time limit" if v.stopped else "") + ")" if not by_rounds else
                f"{v.rounds} scripted rounds ({v.seconds / 60:.1f} minutes)")
         rows.append(("viewer", f"{how} of slider moves and drags, method switches, A/B toggles, camera moves and "
                      f"preset saves and loads, one a frame, snow scene (under its sky)",
-                     f"exit {v.rc}; after round {v.warm_round}: resident memory {_pct(g)}, live GL objects {_pct(m)}; "
+                     f"exit {v.rc}; after round {v.warm_round}: {_compared(v)}; "
                      f"slowest frame {_x(w)} the median CPU time of the viewer's thread ({_ms(v.median_ms)} ms), "
                      f"{v.slow_frames} of {len(v.frame_ms)} frames over {viewer.SLOW:g}x; {_machine(v)}",
                      f"memory and GL objects under +1%, no frame over {viewer.SLOW:g}x the median CPU time beyond "
@@ -271,6 +271,22 @@ def _x(x) -> str:
 
 def _ms(x) -> str:
     return "?" if x is None else f"{x:.2f}"
+
+
+def _compared(v) -> str:
+    """The viewer soak's memory and GL objects, between the reports they are judged by."""
+    from glintview.soak import viewer
+
+    pair, lo_hi = v.compared(), v.rss_range
+    if pair is None:
+        where = "no two reports"
+    else:
+        same = all(r[0] % viewer.CYCLE == 0 for r in pair)
+        where = (f"from round {pair[0][0]} to round {pair[1][0]}"
+                 + (f" (the same point of the script's {viewer.CYCLE}-round cycle)" if same else ""))
+    spread = (f" (every report after the warm-up: {lo_hi[0] / 1024:.1f} to {lo_hi[1] / 1024:.1f} MB; first to last "
+              f"{_pct(v.rss_growth_any)})" if lo_hi else "")
+    return (f"{where}: resident memory {_pct(v.rss_growth)}{spread}, live GL objects {_pct(v.gl_growth)}")
 
 
 def _machine(v) -> str:

@@ -11,7 +11,7 @@ per frame (the Python and UI work outside GL, over its last 1000 frames).
 
 Checked after the warm-up (every method on both sides, and the first fifth of the rounds, or of the
 time): resident memory and live GL objects grow under 1% from the first report after the
-warm-up to the last, and no frame's CPU time is over 10 times the median beyond the few that
+warm-up to the last at the same point of the script's cycle (CYCLE rounds), and no frame's CPU time is over 10 times the median beyond the few that
 the machine's own stalls make: a probe process (glintview/soak/noise.py) times fixed work in its
 thread time beside the viewer, and its rate of stalls long enough to lift a median frame over the
 line, times the frames' measured seconds, is the number expected from the machine alone; more
@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import shutil
 import subprocess
@@ -49,6 +50,15 @@ SLIDERS = ("material.density", "material.roughness")
 # each, glintview/environment/cache.py), so a light at a new place every round would write a new file
 # every round (the soak's own cache folder: docs/reliability.md).
 LIGHT_STOPS = 6  # with the scene's own light, 7 skies: within the 8 the cache keeps in memory and the GPU keeps
+# The script's cycle: its choices that change what the viewer shows come back to where they were every
+# CYCLE rounds (the light's stop every 2 * LIGHT_STOPS rounds, the A/B split every 2, the camera's moves
+# every 12, the presets every 4 and 10). Memory is compared between reports at the same point of it. The
+# reports (every REPORT_EVERY rounds) find the A/B split on at every other one, and resident memory then
+# read about 6 MB higher (300 against 294 MB, rounds 100 to 200 of `--rounds 1150` at commit 08b402e):
+# what holds it is not known (both sides share one set of render targets, glintview/viewer/compare.py),
+# but first and last reports in different states measured that swing, not growth. Left out: the method
+# in turn (every program is made in the warm-up) and the sliders' positions (values, no memory).
+CYCLE = math.lcm(2 * LIGHT_STOPS, 2, 12, 4, 10)
 
 
 def plan(rounds: int, methods: list[str]) -> list[dict]:
@@ -118,15 +128,41 @@ class Result:
     def _warm(self):
         return [r for r in self.rows if r[0] >= self.warm_round] or self.rows[-1:]
 
+    def compared(self):
+        """The first and the last report after the warm-up at the same point of the script's cycle (CYCLE
+        rounds), so that both find the viewer in the same state; all the reports after the warm-up where
+        the run is shorter than two cycles past it."""
+        w = self._warm()
+        same = [r for r in w if r[0] % CYCLE == 0]
+        return (same[0], same[-1]) if len(same) > 1 else (w[0], w[-1]) if len(w) > 1 else None
+
+    def _growth(self, column: int, rows=None):
+        pair = rows or self.compared()
+        if not pair or not pair[0][column] or pair[1][column] is None:
+            return None
+        return pair[1][column] / pair[0][column] - 1.0
+
     @property
     def rss_growth(self):
-        w = self._warm()
-        return w[-1][2] / w[0][2] - 1.0 if len(w) > 1 and w[0][2] else None
+        """Resident memory from the first to the last compared report (``compared``)."""
+        return self._growth(2)
 
     @property
     def gl_growth(self):
+        return self._growth(3)
+
+    @property
+    def rss_growth_any(self):
+        """Resident memory from the first report after the warm-up to the last, whatever their point of the
+        cycle: what the A/B split's second image (on at every other report) adds or not."""
         w = self._warm()
-        return w[-1][3] / w[0][3] - 1.0 if len(w) > 1 and w[0][3] else None
+        return self._growth(2, (w[0], w[-1])) if len(w) > 1 else None
+
+    @property
+    def rss_range(self):
+        """The least and most resident memory (KiB) over the reports after the warm-up."""
+        values = [r[2] for r in self._warm() if r[2]]
+        return (min(values), max(values)) if values else None
 
     @property
     def median_ms(self):
