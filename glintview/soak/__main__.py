@@ -120,6 +120,22 @@ FINDINGS = [
     "one always (glintview/renderer.py; tests/test_renderer_environments.py: 6 stops make 6 uploads, a cycle "
     "past the bound releases the oldest and their textures). A light dragged across the sky still makes a sky "
     "per frame; the soak's light does not drag (Not built yet, below).",
+    "**On a quiet machine, three slow frames were the panel's.** `make soak` at commit 5737f58 (2026-12-16 "
+    "14:24 UTC, 34.5 minutes) met every figure but the viewer's two. The probe beside it saw no stall long "
+    "enough to lift a frame over the line (its slowest 31.6x its median; the vCPUs' steal 1.8 s in all, 15.7 s "
+    "in the run before), yet 3 of 36,096 frames were over 10x the median (0.83 ms): 9.1 to 11.2 ms of CPU "
+    "time, 7.9 to 10.9 ms of it in the panel, with no page fault and no wait. Which part of the panel is not "
+    "known: each slow frame's record now names the panel's three costliest parts (Panel.parts), in this "
+    "report's list of slow frames. A 10-minute run after it (`python -m glintview.soak.viewer --minutes 10`, "
+    "commit c9de47f) had no such frame: its slowest were preset saves (7.0 ms, 5.7x a median of 1.24 ms).",
+    "**Reports in two states.** In the same run resident memory read +1.0% from the first report after the "
+    "warm-up to the last, and 395.6 to 401.1 MB over the reports between. The script turns the A/B split on "
+    "in every other round and reports every 5 rounds, so every other report finds it on, and those read "
+    "about 6 MB higher (300 against 294 MB in `--rounds 1150` at commit 08b402e, rounds 100 to 200). What "
+    "holds the 6 MB is not known (both sides share one set of render targets). Memory and GL objects are now "
+    "compared between reports at the same point of the script's 60-round cycle (glintview/soak/viewer.py "
+    "CYCLE; tests/test_soak_viewer.py: such a swing is not growth, a leak of 2% is); the summary gives the "
+    "first-to-last figure and the range of every report beside.",
 ]
 
 

@@ -446,7 +446,7 @@ def main(argv=None) -> int:
             print("  GL objects", objects[0], "held", objects[1])
         last = objects
     for w in r.worst:
-        print("slow frame", w)
+        print("slow frame", w, r.phases.get(w[0], {}))
     for w in r.worst_wall:
         print("slow frame by the wall clock", w)
     print("gc", r.gc, "share of frames over 10x the median wall time with a collection in them", r.gc_in_slow)
