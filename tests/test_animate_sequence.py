@@ -103,3 +103,30 @@ def test_progress_says_frames_done_and_time_left():
     assert p.line() == "frame 4/10 ( 40%), 4.0 s, about 6.0 s left"
     p.update(10)
     assert "left" not in p.line()
+
+
+def test_ctrl_c_inside_the_encoder_still_leaves_a_playable_video(session, tmp_path):
+    # SIGINT delivered while the encoder writes a frame (where a KeyboardInterrupt made imageio-ffmpeg kill
+    # ffmpeg: a video without its index): the loop stops before the next frame and the file is whole
+    import os
+    import signal
+
+    probe = session.load_scene("probe")
+    m = motion.slide(probe, 0.125, 64, 50)
+    out = tmp_path / "cut.mp4"
+    writer = encode.open_writer(out, 12.0)
+    real_add = writer._add
+
+    def add_and_interrupt(rgb, hdr):
+        real_add(rgb, hdr)
+        if writer.frames == 2:  # the third frame: the signal arrives inside the write
+            os.kill(os.getpid(), signal.SIGINT)
+
+    writer._add = add_and_interrupt
+    before = signal.getsignal(signal.SIGINT)
+    r = render_sequence(session, panels.panels(session.catalog, probe, []), m, (64, 48), writer, counter=True)
+    assert r.interrupted and r.frames == 3 and r.path == out
+    assert signal.getsignal(signal.SIGINT) is before  # the handler given back
+    frames = _read(out)  # readable: the index is there
+    assert [burn.read_counter(f) for f in frames] == [0, 1, 2]
+    assert [q.name for q in tmp_path.iterdir()] == ["cut.mp4"]

@@ -1,13 +1,21 @@
 """The render loop of a sequence: each frame of a motion, for each panel, composed, burnt, written.
 
-Ctrl-C (KeyboardInterrupt) ends the loop between frames: the writer then
-finishes the file with the frames rendered so far (a playable video), and
-the result says it was interrupted. Any other failure removes the
+Ctrl-C ends the loop between frames: the writer then finishes the file
+with the frames rendered so far (a playable video), and the result says it
+was interrupted. During the loop Ctrl-C only asks for the stop (a SIGINT
+handler sets a flag the loop reads before each frame): a KeyboardInterrupt
+raised wherever the signal lands was not safe. Inside the encoder's write
+(imageio-ffmpeg's frame generator) it kills ffmpeg, and the video had no
+index (no moov atom: unplayable, 1 run in 6 of tests/test_animate_cli.py's
+Ctrl-C test); inside a finaliser it is swallowed, and the Ctrl-C was lost
+(the whole sequence rendered, exit 0). Any other failure removes the
 temporary output: nothing half-written is left where the user asked.
 """
 
 from __future__ import annotations
 
+import signal
+import threading
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -40,6 +48,29 @@ def frame_scene(scene: Scene, step) -> tuple[Scene, str | None]:
     return scene, None
 
 
+class StopRequest:
+    """SIGINT sets ``requested`` while the context is open (in the main thread, unless SIGINT is ignored,
+    as in a shell's background job); the previous handler is restored at its close."""
+
+    def __init__(self):
+        self.requested = False
+        self._previous = None
+
+    def _handle(self, signum, frame) -> None:
+        self.requested = True
+
+    def __enter__(self) -> StopRequest:
+        if threading.current_thread() is threading.main_thread() and \
+                signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:
+            self._previous = signal.signal(signal.SIGINT, self._handle)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self._previous is not None:
+            signal.signal(signal.SIGINT, self._previous)
+            self._previous = None
+
+
 def render_sequence(session, panels: list[Panel], motion: Motion, size: tuple[int, int], writer,
                     camera: str | None = None, layout: str = "side", counter: bool = False, progress=None,
                     ndf: bool = False) -> Result:
@@ -54,27 +85,31 @@ def render_sequence(session, panels: list[Panel], motion: Motion, size: tuple[in
     done = 0
     try:
         try:
-            for i in range(motion.frames):
-                step = motion.step(i)
-                ldr, hdr, xs = [], [], []
-                for p in panels:
-                    scene, cam = frame_scene(p.scene, step)
-                    renderer.render(scene, cam if cam else camera, size)
-                    ldr.append(renderer.read_ldr())
-                    if writer.needs_hdr:
-                        hdr.append(renderer.read_hdr()[..., :3])
-                    if ndf:
-                        xs.append(ndf_ratio(session, scene, size[0]))
-                image = panels_mod.compose(panels_mod.named(ldr, names, layout), layout)
-                if counter:
-                    image = burn.counter(image, i)
-                writer.add(image, panels_mod.compose(hdr, layout) if hdr else None)
-                for k, x in zip(kept, xs):
-                    k.append(x)
-                done = i + 1
-                if progress is not None:
-                    progress.update(done)
-        except KeyboardInterrupt:
+            with StopRequest() as stop:
+                for i in range(motion.frames):
+                    if stop.requested:
+                        interrupted = True
+                        break
+                    step = motion.step(i)
+                    ldr, hdr, xs = [], [], []
+                    for p in panels:
+                        scene, cam = frame_scene(p.scene, step)
+                        renderer.render(scene, cam if cam else camera, size)
+                        ldr.append(renderer.read_ldr())
+                        if writer.needs_hdr:
+                            hdr.append(renderer.read_hdr()[..., :3])
+                        if ndf:
+                            xs.append(ndf_ratio(session, scene, size[0]))
+                    image = panels_mod.compose(panels_mod.named(ldr, names, layout), layout)
+                    if counter:
+                        image = burn.counter(image, i)
+                    writer.add(image, panels_mod.compose(hdr, layout) if hdr else None)
+                    for k, x in zip(kept, xs):
+                        k.append(x)
+                    done = i + 1
+                    if progress is not None:
+                        progress.update(done)
+        except KeyboardInterrupt:  # where no handler could be set (not the main thread)
             interrupted = True
         finally:
             if progress is not None:
