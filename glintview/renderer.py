@@ -190,13 +190,15 @@ class Renderer:
     def background_program(self):
         return self.library.program("fullscreen.vert", "background.frag")
 
-    # GPU copies kept, most recently used last: at most MAX_ENVIRONMENTS and ENVIRONMENT_BYTES of textures
-    # (the most recent one always). A light animated under the sky makes a sky per frame (4 MB of textures each),
+    # GPU copies kept, most recently used last: at most MAX_ENVIRONMENTS, and ENVIRONMENT_BYTES of textures
+    # beyond the two most recent (the A/B split's two sides draw through this one renderer: two users'
+    # images over the bytes would otherwise evict each other at every frame). A light animated under the sky makes a sky per frame (4 MB of textures each),
     # so there must be a bound; but an LRU of 4 with a light that comes back to 6 places missed on every
     # visit (a re-upload each: the viewer soak's memory swung by 10 MB while it did, docs/reliability.md).
-    # 8 is also how many the in-memory array cache keeps (glintview/environment/cache.py MEMORY_ENTRIES),
-    # so what is on the GPU is what is in memory. The byte bound is for users' images: an 8192 x 4096
-    # .hdr is over 0.5 GB of textures with its mips.
+    # 8 is also how many the in-memory array cache keeps (glintview/environment/cache.py MEMORY_ENTRIES,
+    # the split-sum table among them). Each GPU copy also keeps its Environment's arrays (bind() reads its
+    # intensity and rotation), so the bound holds about as much host memory again. The byte bound is for
+    # users' images: an 8192 x 4096 .hdr is over 0.5 GB of textures with its mips.
     MAX_ENVIRONMENTS = 8
     ENVIRONMENT_BYTES = 1 << 30
 
@@ -223,9 +225,9 @@ class Renderer:
                 notice(note)
             gpu = EnvironmentTextures(self.ctx, env)
         self._environments[key] = gpu  # most recently used last
-        while len(self._environments) > 1 and (
-                len(self._environments) > self.MAX_ENVIRONMENTS
-                or sum(g.nbytes for g in self._environments.values()) > self.ENVIRONMENT_BYTES):
+        while len(self._environments) > self.MAX_ENVIRONMENTS or (
+                len(self._environments) > 2
+                and sum(g.nbytes for g in self._environments.values()) > self.ENVIRONMENT_BYTES):
             self._environments.pop(next(iter(self._environments))).release()
         return gpu
 

@@ -1,6 +1,6 @@
 """The renderer's environments on the GPU (Renderer.environment): a light that comes back to where it was
 finds its sky still there, more skies than the bound release the oldest (their textures with them), and
-the byte bound keeps the most recent one at least."""
+the byte bound keeps the two most recent (the A/B split's sides) at least."""
 
 import pytest
 
@@ -61,13 +61,16 @@ def test_more_skies_than_the_bound_release_the_oldest_and_their_textures(session
     assert live.gl_objects()["Texture"] == first["Texture"]
 
 
-def test_the_byte_bound_keeps_the_most_recent_environment(session, renderer, made):
+def test_the_byte_bound_keeps_the_two_most_recent_environments(session, renderer, made):
+    # the A/B split's two sides draw through one renderer: two environments over the bytes stay
     renderer.ENVIRONMENT_BYTES = 1  # smaller than any sky
-    a, b = sky_values(session, 20.0), sky_values(session, 50.0)
+    a, b, c = (sky_values(session, e) for e in (20.0, 50.0, 70.0))
     before = live.gl_objects()["Texture"]
     gpu_a = renderer.environment(a)
-    assert renderer.environment(a) is gpu_a and renderer.held()["environments"] == 1
-    renderer.environment(b)
-    assert renderer.held()["environments"] == 1
-    assert len(made) == 2
-    assert live.gl_objects()["Texture"] == before + len(gpu_a.textures)  # a's released, b's live
+    gpu_b = renderer.environment(b)
+    for _ in range(3):  # A, B, A, B...: no upload again
+        assert renderer.environment(a) is gpu_a and renderer.environment(b) is gpu_b
+    assert len(made) == 2 and renderer.held()["environments"] == 2
+    renderer.environment(c)  # the third: the least recently used (a) goes
+    assert renderer.held()["environments"] == 2 and len(made) == 3
+    assert live.gl_objects()["Texture"] == before + 2 * len(gpu_a.textures)  # a's released; b's, c's live

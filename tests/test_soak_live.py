@@ -3,6 +3,8 @@ reach (Mesa never reuses a deleted name: a long run's names pass any fixed limit
 
 import ctypes
 
+import pytest
+
 from glintview import rawgl
 from glintview.soak import live
 
@@ -21,7 +23,8 @@ def test_objects_named_past_the_scan_floor_are_counted(ctx):
     burn_names("Buffers", live.FLOOR + 500)
     tex, buf = ctx.texture((4, 4), 3), ctx.buffer(reserve=16)
     try:
-        assert tex.glo > live.FLOOR and buf.glo > live.FLOOR  # the case: names past the floor
+        if tex.glo <= live.FLOOR or buf.glo <= live.FLOOR:
+            pytest.skip("this GL reuses deleted names: no name past the floor to count")
         after = live.gl_objects()
         assert after["Texture"] == before["Texture"] + 1
         assert after["Buffer"] == before["Buffer"] + 1
@@ -33,6 +36,9 @@ def test_objects_named_past_the_scan_floor_are_counted(ctx):
 
 
 def test_a_fresh_name_is_deleted_again(ctx):
+    # programs and shaders exist as soon as they are made, so a fresh one left undeleted would be counted
+    # here; a generated texture, buffer, framebuffer, vertex array, renderbuffer or query name is no object
+    # until bound (glIs* is false), so for those kinds this checks only that a name is made
     before = live.gl_objects()
     for kind in live.KINDS:
         assert live._fresh_name(rawgl.library(), kind) > 0, kind

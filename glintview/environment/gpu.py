@@ -63,7 +63,8 @@ class EnvironmentTextures:
 
     @property
     def nbytes(self) -> int:
-        """The textures' storage (float32 texels, mip chains included): what a cache of them is bounded by."""
+        """The textures' storage as uploaded (float32 texels, mip chains included), what a cache of them is
+        bounded by: approximate, since a GL may pad RGB texels to RGBA (up to 4/3 of this)."""
         bg = self.background.width * self.background.height * 4 // 3  # a full chain: 4/3 of the base
         spec = sum(level.shape[0] * level.shape[1] for level in self.env.specular)
         brdf = self.brdf.width * self.brdf.height

@@ -24,7 +24,7 @@ def _fresh_name(lib, kind: str) -> int:
     deleted name out again (its next name is one past the highest ever made: the viewer soak's skies,
     uploaded again and again, had taken texture names past 8192 by its minute 13, and a scan of 1..8192
     then missed 15 live textures, which read as a fall of its GL objects); another GL may reuse the lowest
-    free one, which the scan's tail (gl_objects) is for."""
+    free one, which the scan's tail (gl_objects) is for, as far as it reaches."""
     c_uint = ctypes.c_uint
     try:
         if kind in _FRESH:
@@ -53,8 +53,9 @@ def gl_objects() -> dict[str, int] | None:
     """Live objects of each kind in the current context (glIs* over the names in use); None without GL.
 
     The names scanned reach past a fresh name of the kind (at least 1..FLOOR), and on while the last
-    TAIL names scanned hold a live object: names are not reused on Mesa, so a long run's reach past any
-    fixed limit."""
+    TAIL names scanned hold a live object: names are not reused on Mesa, so a long run's names reach past
+    any fixed limit. On a GL that reuses the lowest free name, live names beyond a gap of TAIL free names
+    above the fresh one would be missed."""
     lib = rawgl.library()
     if lib is None:
         return None

@@ -130,8 +130,9 @@ class Result:
 
     def compared(self):
         """The first and the last report after the warm-up at the same point of the script's cycle (CYCLE
-        rounds), so that both find the viewer in the same state; all the reports after the warm-up where
-        the run is shorter than two cycles past it."""
+        rounds), so that both find the viewer in the same state; where fewer than two reports after the
+        warm-up fall on that point (a run under about two cycles past it), the first and the last report
+        after the warm-up, whatever their states."""
         w = self._warm()
         same = [r for r in w if r[0] % CYCLE == 0]
         return (same[0], same[-1]) if len(same) > 1 else (w[0], w[-1]) if len(w) > 1 else None

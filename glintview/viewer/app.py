@@ -70,11 +70,19 @@ class SlowPhases:
         elif ms > self._frames[0][0]:
             heapq.heapreplace(self._frames, item)
 
+    def _parts(self, phases: tuple, panel) -> dict:
+        """The panel's costliest parts (ms), with the panel phase's time outside them (imgui's new frame, the
+        layout of the window) as a part of its own."""
+        parts = [(name, sec * 1e3) for name, sec in panel]
+        if parts:
+            outside = phases[self.PHASES.index("panel")] - sum(ms for _, ms in parts)
+            parts.append(("new frame and window layout", max(0.0, outside)))
+        return {name: round(ms, 3) for name, ms in sorted(parts, key=lambda p: p[1], reverse=True)[:self.PANEL_PARTS]}
+
     def take(self) -> list:
         out = [{"frame": f, "ms": round(ms, 3), "start": round(t[0], 6), "end": round(t[1], 6),
                 **{k: round(x, 3) for k, x in zip(self.PHASES, ph)}, **(usage_delta(*u) if u else {}),
-                "panel parts": {name: round(sec * 1e3, 3) for name, sec in
-                                sorted(panel, key=lambda p: p[1], reverse=True)[:self.PANEL_PARTS]}}
+                "panel parts": self._parts(ph, panel)}
                for ms, f, ph, t, u, panel in sorted(self._frames, key=lambda x: x[:2], reverse=True)]
         self._frames = []
         return out

@@ -122,7 +122,9 @@ class Panel:
             self._scene_seen = m.scene
             self.widgets.linked.clear()
             self._sections_key = None
-        for section in self._sections_for(values):
+        sections = self._sections_for(values)
+        mark("layout of the sections")
+        for section in sections:
             if self._header(section.title):
                 self._section(section)
             mark(section.title)
