@@ -56,6 +56,12 @@ def test_slide_with_a_flicker_map(tmp_path):
     assert "flicker ratio " in r.stdout and "naive " in r.stdout and (tmp_path / "map.png").stat().st_size > 10_000
 
 
+def _sigint_as_at_a_terminal():
+    # a shell that runs the tests as a background job (``make test &``, nohup) starts them with SIGINT
+    # ignored, and a child inherits that: the Ctrl-C below would do nothing (as it should, there)
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def test_ctrl_c_leaves_a_playable_file(tmp_path):
     import imageio.v2 as imageio
 
@@ -64,7 +70,7 @@ def test_ctrl_c_leaves_a_playable_file(tmp_path):
     out = tmp_path / "cut.mp4"
     p = subprocess.Popen([sys.executable, "-m", "glintview", "animate", "probe", "-o", str(out), "--size", "32x32",
                           "--frames", "4000", "--counter"], cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                         text=True)
+                         text=True, preexec_fn=_sigint_as_at_a_terminal)
     try:
         first = p.stderr.readline()  # the progress line of the first frame (not a terminal: a line per tenth)
         assert first.startswith("frame 1/4000"), first

@@ -123,10 +123,14 @@ def test_ctrl_c_inside_the_encoder_still_leaves_a_playable_video(session, tmp_pa
             os.kill(os.getpid(), signal.SIGINT)
 
     writer._add = add_and_interrupt
-    before = signal.getsignal(signal.SIGINT)
-    r = render_sequence(session, panels.panels(session.catalog, probe, []), m, (64, 48), writer, counter=True)
+    # Python's own Ctrl-C handler, as at a terminal (a background job's tests start with SIGINT ignored)
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        r = render_sequence(session, panels.panels(session.catalog, probe, []), m, (64, 48), writer, counter=True)
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # the handler given back
+    finally:
+        signal.signal(signal.SIGINT, before)
     assert r.interrupted and r.frames == 3 and r.path == out
-    assert signal.getsignal(signal.SIGINT) is before  # the handler given back
     frames = _read(out)  # readable: the index is there
     assert [burn.read_counter(f) for f in frames] == [0, 1, 2]
     assert [q.name for q in tmp_path.iterdir()] == ["cut.mp4"]
