@@ -192,9 +192,9 @@ class Renderer:
 
     # GPU copies kept, most recently used last: at most MAX_ENVIRONMENTS, and ENVIRONMENT_BYTES of textures
     # beyond the two most recent (the A/B split's two sides draw through this one renderer: two users'
-    # images over the bytes would otherwise evict each other at every frame). A light animated under the sky makes a sky per frame (4 MB of textures each),
-    # so there must be a bound; but an LRU of 4 with a light that comes back to 6 places missed on every
-    # visit (a re-upload each: the viewer soak's memory swung by 10 MB while it did, docs/reliability.md).
+    # images over the bytes would otherwise evict each other at every frame). A light animated under the
+    # sky makes a sky per frame (4 MB of textures each), so there must be a bound; but an LRU of 4 with a
+    # light that comes back to 6 places missed on every visit (a re-upload each: the viewer soak's memory swung by 10 MB while it did, docs/reliability.md).
     # 8 is also how many the in-memory array cache keeps (glintview/environment/cache.py MEMORY_ENTRIES,
     # the split-sum table among them). Each GPU copy also keeps its Environment's arrays (bind() reads its
     # intensity and rotation), so the bound holds about as much host memory again. The byte bound is for

@@ -60,15 +60,11 @@ class EnvironmentTextures:
         self.brdf.filter = (moderngl.LINEAR, moderngl.LINEAR)
         self.brdf.repeat_x = self.brdf.repeat_y = False
         self._sh = np.ascontiguousarray(env.sh, np.float32).tobytes()
-
-    @property
-    def nbytes(self) -> int:
-        """The textures' storage as uploaded (float32 texels, mip chains included), what a cache of them is
-        bounded by: approximate, since a GL may pad RGB texels to RGBA (up to 4/3 of this)."""
-        bg = self.background.width * self.background.height * 4 // 3  # a full chain: 4/3 of the base
-        spec = sum(level.shape[0] * level.shape[1] for level in self.env.specular)
-        brdf = self.brdf.width * self.brdf.height
-        return 4 * (3 * (bg + spec) + 2 * brdf)
+        # the textures' storage as uploaded (float32 texels, mip chains included), what a cache of them is
+        # bounded by: approximate, since a GL may pad RGB texels to RGBA (up to 4/3 of this)
+        background = w * h * 4 // 3  # a full chain: 4/3 of the base
+        specular = sum(level.shape[0] * level.shape[1] for level in levels)
+        self.nbytes = 4 * (3 * (background + specular) + 2 * table.shape[0] * table.shape[1])
 
     @property
     def textures(self) -> tuple[moderngl.Texture, ...]:

@@ -135,7 +135,9 @@ class Result:
         after the warm-up, whatever their states."""
         w = self._warm()
         same = [r for r in w if r[0] % CYCLE == 0]
-        return (same[0], same[-1]) if len(same) > 1 else (w[0], w[-1]) if len(w) > 1 else None
+        if len(same) > 1:
+            return same[0], same[-1]
+        return (w[0], w[-1]) if len(w) > 1 else None
 
     def _growth(self, column: int, rows=None):
         pair = rows or self.compared()

@@ -751,8 +751,8 @@ class Viewer:
 
 
     def _held(self) -> dict[str, int]:
-        """What the viewer's caches hold (its renderer's, the A/B pair's timers and the window's textures):
-        what the live GL objects in the same report are made of."""
+        """What the viewer's caches hold (its renderer's, and the A/B pair's timer queries; a wall-clock timer
+        holds none): what the live GL objects in the same report are made of."""
         held = dict(self.renderer.held())
         held["timer queries"] = sum(t.held() for t in self.timers.values() if hasattr(t, "held"))
         return held

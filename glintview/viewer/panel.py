@@ -95,13 +95,14 @@ class Panel:
     # ------------------------------------------------------------ frame
     def draw(self, rect: tuple[float, float, float, float]) -> None:
         x, y, w, h = rect
-        clock = time.thread_time
-        marks = [clock()]
         parts = []
+        last = time.thread_time()
 
         def mark(name: str) -> None:  # the thread's time in each part: a slow frame's record names the part
-            marks.append(clock())
-            parts.append((name, marks[-1] - marks[-2]))
+            nonlocal last
+            now = time.thread_time()
+            parts.append((name, now - last))
+            last = now
 
         imgui.set_next_window_pos(imgui.ImVec2(x, y))
         imgui.set_next_window_size(imgui.ImVec2(w, h))
