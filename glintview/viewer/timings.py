@@ -26,9 +26,19 @@ def recent(samples, n: int = HISTORY) -> np.ndarray:
     return np.fromiter(itertools.islice(samples, start, None), dtype=np.float64)
 
 
+def middle(xs: np.ndarray) -> float:
+    """The median of a non-empty array, by np.partition: a fifth of np.median's time on a few hundred values
+    (1.8 against 10 us here), which the chart pays for six series at each refresh."""
+    k = len(xs) // 2
+    if len(xs) % 2:
+        return float(np.partition(xs, k)[k])
+    lo, hi = np.partition(xs, (k - 1, k))[k - 1:k + 1]
+    return float(0.5 * (lo + hi))
+
+
 def median(samples, n: int = HISTORY) -> float | None:
     xs = recent(samples, n)
-    return float(np.median(xs)) if len(xs) else None
+    return middle(xs) if len(xs) else None
 
 
 class FrameClock:
@@ -80,15 +90,45 @@ class FrameClock:
 
 
 class Chart:
-    """The timings section; arrays and medians are rebuilt only when new samples arrived."""
+    """The timings section.
+
+    Its series and medians are rebuilt from the timers' samples when new samples arrived, at most once per
+    ``refresh_s`` (or at once when the sides shown change): while a slider drags, a render lands on about
+    every other frame, and a rebuild (six deques copied to arrays, six medians) took 0.4 to 0.6 ms of a
+    0.9 ms median frame on llvmpipe (``make soak``'s viewer, 300 rounds). Four refreshes a second read as
+    live; between them the chart draws the arrays it already has.
+    """
 
     def __init__(self, refresh_s: float = 0.25):
         self.refresh_s = refresh_s
-        self._version = None
+        self._version = None  # the samples' version the series were built from
+        self._sides: tuple = ()
+        self._built_at = -float("inf")
         self._series: list[tuple[str, str, str, np.ndarray, np.ndarray]] = []  # label, side, pass, xs, ys
         self._lines: list[str] = []
+        self._xs: dict[int, np.ndarray] = {}  # 0..n-1 by length, shared by the series
         self._cpu: float | None = None
-        self._cpu_at = -1.0
+        self._cpu_at = -float("inf")
+        self.rebuilds = 0
+
+    def update(self, timers: dict, version, now: float) -> bool:
+        """Rebuild the series if ``version`` (which changes with new samples) moved and the last rebuild is
+        ``refresh_s`` old, or if the sides shown changed; True if it rebuilt."""
+        sides = tuple(timers)
+        if version == self._version and sides == self._sides:
+            return False
+        if sides == self._sides and now - self._built_at < self.refresh_s:
+            return False  # new samples, shown at the next refresh
+        self._version, self._sides, self._built_at = version, sides, now
+        self._rebuild(timers)
+        self.rebuilds += 1
+        return True
+
+    def _xs_for(self, n: int) -> np.ndarray:
+        xs = self._xs.get(n)
+        if xs is None:
+            xs = self._xs[n] = np.arange(n, dtype=np.float64)
+        return xs
 
     def _rebuild(self, timers: dict) -> None:
         self._series, self._lines = [], []
@@ -100,8 +140,8 @@ class Chart:
                     continue
                 ys = recent(samples)
                 label = f"{name} {side}" if len(timers) > 1 else name
-                self._series.append((label, side, name, np.arange(len(ys), dtype=np.float64), ys))
-                meds.append((name, float(np.median(ys))))
+                self._series.append((label, side, name, self._xs_for(len(ys)), ys))
+                meds.append((name, middle(ys)))
             if meds:
                 prefix = f"{side}: " if len(timers) > 1 else ""
                 total = sum(m for _, m in meds)
@@ -111,11 +151,8 @@ class Chart:
         """The chart (one line per pass and side), medians, frame rate; ``version`` changes with new samples."""
         from imgui_bundle import imgui, implot
 
-        key = (version, tuple(timers))
-        if key != self._version:
-            self._version = key
-            self._rebuild(timers)
         now = time.perf_counter()
+        self.update(timers, version, now)
         if now - self._cpu_at > self.refresh_s:
             self._cpu_at = now
             self._cpu = median(clock.cpu_ms, 120)
