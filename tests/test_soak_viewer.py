@@ -36,6 +36,10 @@ def test_a_short_scripted_viewer_run(tmp_path):
     near = r.machine_near(r.worst[0][0])  # the probe in the slowest frame's second
     assert near is not None and near["probe_ratio"] > 0 and near["busy"] is not None
     assert r.machine_busy(0.0, r.rows[-1][6]) is not None
+    # where the panel's time went after the warm-up: its parts by name, each drawn in at most every frame
+    costly = r.costliest_parts()
+    assert costly and {"status", "timings"} <= set(r.panel_parts), r.panel_parts
+    assert all(0 < n <= len(r.frame_ms) + 3 * len(r.rows) and 0 < mean <= top for _, mean, top, n in costly)
 
 
 def test_a_run_by_time_ends_by_sigterm_with_exit_0(tmp_path):
@@ -92,3 +96,14 @@ def test_a_run_shorter_than_two_cycles_compares_its_first_and_last_reports():
     short = viewer.Result(0, 0.0, 0, 20, rows=_rows(lambda r: 300_000 + r, last=100))
     first, last = short.compared()
     assert (first[0], last[0]) == (20, 100)
+
+
+def test_the_panels_parts_are_added_up_over_reports():
+    shares = [{"timings": {"frames": 10, "ms": 5.0, "max_ms": 1.5}},
+              {"timings": {"frames": 30, "ms": 3.0, "max_ms": 0.5}, "status": {"frames": 30, "ms": 30.0, "max_ms": 4.0}}]
+    added = viewer.add_parts(shares)
+    assert added == {"timings": {"frames": 40, "ms": 8.0, "max_ms": 1.5}, "status": {"frames": 30, "ms": 30.0, "max_ms": 4.0}}
+    r = viewer.Result(0, 0.0, 0, 0, panel_parts=added)
+    # the costliest by time in all (30 ms against 8), each with its mean per frame drawn
+    assert r.costliest_parts() == [("status", 1.0, 4.0, 30), ("timings", 0.2, 1.5, 40)]
+    assert r.costliest_parts(1) == [("status", 1.0, 4.0, 30)]

@@ -366,6 +366,11 @@ def viewer_details(v) -> str:
     lines += ["", "and by the wall clock (the difference is time the thread waited: a preset's fsync, the "
               "scheduler running another process on the core):", ""]
     lines += frame_list(v.worst_wall)
+    costly = v.costliest_parts()
+    if costly:
+        lines += ["", "Where the panel's time went after the warm-up (its costliest parts by thread time in all: the "
+                  "mean per frame it was drawn in, the slowest, the frames): " + "; ".join(
+                      f"{name} {mean:.3f} ms, slowest {top:.2f} ms, {n} frames" for name, mean, top, n in costly) + "."]
     from glintview.soak import noise
 
     p = v.probe

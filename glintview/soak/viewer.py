@@ -124,6 +124,15 @@ class Result:
     phases: dict = field(default_factory=dict)  # frame -> the thread's ms by phase, for each report's slowest
     probe: object = None  # the machine's stalls over the run (glintview/soak/noise.py), if it ran
     mono0: float = 0.0  # the run's start on CLOCK_MONOTONIC (the probe's clock); rows' seconds count from it
+    # the panel's parts after the warm-up, by name: frames drawn, thread ms in all, slowest ms (Panel.take_totals)
+    panel_parts: dict = field(default_factory=dict)
+
+    def costliest_parts(self, n: int = 6) -> list[tuple[str, float, float, int]]:
+        """The panel's ``n`` parts that took the most thread time after the warm-up: (name, mean ms per frame
+        drawn, slowest ms, frames drawn), the costliest first."""
+        rows = [(name, t["ms"] / t["frames"], t["max_ms"], t["frames"]) for name, t in self.panel_parts.items()
+                if t["frames"]]
+        return sorted(rows, key=lambda r: r[1] * r[3], reverse=True)[:n]
 
     def _warm(self):
         return [r for r in self.rows if r[0] >= self.warm_round] or self.rows[-1:]
@@ -379,6 +388,7 @@ def run(rounds: int, folder=None, progress=None, size: str = "480x320", warm: in
         threads: dict[int, float] = {}
         gcs: dict[int, float] = {}
         log: list[str] = []
+        parts: list[tuple[int, dict]] = []  # (round, the panel's parts since the report before)
         for f in sorted(d.glob("report-*.json")):
             rep = json.loads(f.read_text())
             last = rep.get("cpu_ms_last") or []
@@ -397,12 +407,14 @@ def run(rounds: int, folder=None, progress=None, size: str = "480x320", warm: in
             res.details.append(rs)
             res.gc = rep.get("gc") or res.gc
             res.phases.update({x["frame"]: x for x in rep.get("slow_phases") or []})
+            parts.append((res.rows[-1][0], rep.get("panel_parts") or {}))
         res.rounds = res.rows[-1][0] if res.rows else 0
         if warm is None:
             warm = max(len(methods) * 2, res.rounds // 5)
             if minutes:  # a fifth of the time
                 warm = max(len(methods) * 2, next((r[0] for r in res.rows if r[6] >= limit_s / 5), warm))
         res.warm_round = -(-warm // REPORT_EVERY) * REPORT_EVERY
+        res.panel_parts = add_parts(p for rnd, p in parts if rnd > res.warm_round)
         res.worst, kept = worst_frames(threads, log, res.rows, res.warm_round, gcs=gcs, walls=frames)
         res.worst_wall, _ = worst_frames(frames, log, res.rows, res.warm_round, gcs=gcs, walls=frames,
                                          threads=threads)
@@ -433,6 +445,18 @@ def worst_frames(frames: dict[int, float], log: list[str], rows, warm: int, n: i
              round(gcs.get(fr, 0.0), 2), done.get(fr, [])) for fr in late], kept
 
 
+def add_parts(shares) -> dict:
+    """The panel's parts of several reports added up (each report holds its share since the one before)."""
+    out: dict[str, dict] = {}
+    for share in shares:
+        for name, t in share.items():
+            o = out.setdefault(name, {"frames": 0, "ms": 0.0, "max_ms": 0.0})
+            o["frames"] += t["frames"]
+            o["ms"] += t["ms"]
+            o["max_ms"] = max(o["max_ms"], t["max_ms"])
+    return out
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m glintview.soak.viewer", description=__doc__.split("\n\n")[0])
     ap.add_argument("--rounds", type=int, default=100)
@@ -452,6 +476,8 @@ def main(argv=None) -> int:
         print("slow frame", w, r.phases.get(w[0], {}))
     for w in r.worst_wall:
         print("slow frame by the wall clock", w)
+    print("the panel's costliest parts after the warm-up (mean ms per frame drawn, slowest ms, frames):",
+          "; ".join(f"{name} {mean:.3f}, {top:.2f}, {n}" for name, mean, top, n in r.costliest_parts()))
     print("gc", r.gc, "share of frames over 10x the median wall time with a collection in them", r.gc_in_slow)
     if r.probe is not None:
         print(f"machine: fixed work slowest {r.probe.worst_ratio:.1f}x its median ({r.probe.median:.3f} ms); "

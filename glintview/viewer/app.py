@@ -735,6 +735,7 @@ class Viewer:
             "gc_ms_last": list(self.gc_clock.ms),  # the collector's pauses in those frames
             "thread_ms_last": list(self.thread_ms),  # the spans of cpu_ms_last in the thread's CPU time
             "slow_phases": self.phases.take(),
+            "panel_parts": self.panel.take_totals(),
             "gc": self.gc_clock.summary(),
             "refine": self.refiner.status(),
             "footprint": self.footprint,

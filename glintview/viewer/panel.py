@@ -33,6 +33,7 @@ COMPARE_WITH = "zk16"
 class Panel:
     def __init__(self, viewer):
         self.parts: list[tuple[str, float]] = []  # the last draw's parts: (name, thread seconds)
+        self.totals: dict[str, list] = {}  # each part since the last take_totals(): [frames, seconds, max seconds]
         self.v = viewer
         self.widgets = ParamWidgets(viewer.model)
         self.preset_path = presets.default_path(viewer.model.scene)
@@ -147,6 +148,24 @@ class Panel:
         imgui.end()
         mark("end")
         self.parts = parts  # (name, thread seconds) of the last draw, in order
+        totals = self.totals
+        for name, sec in parts:
+            t = totals.get(name)
+            if t is None:
+                totals[name] = [1, sec, sec]
+            else:
+                t[0] += 1
+                t[1] += sec
+                if sec > t[2]:
+                    t[2] = sec
+
+    def take_totals(self) -> dict[str, dict]:
+        """Each part's frames, thread time (ms) in all and slowest (ms) since the last call: a report's
+        share of where the panel's time goes, which the viewer soak adds up over its run."""
+        out = {name: {"frames": n, "ms": round(sec * 1e3, 3), "max_ms": round(top * 1e3, 3)}
+               for name, (n, sec, top) in self.totals.items()}
+        self.totals = {}
+        return out
 
     # ------------------------------------------------------------ parts
     def _status(self) -> None:
