@@ -136,6 +136,14 @@ FINDINGS = [
     "compared between reports at the same point of the script's 60-round cycle (glintview/soak/viewer.py "
     "CYCLE; tests/test_soak_viewer.py: such a swing is not growth, a leak of 2% is); the summary gives the "
     "first-to-last figure and the range of every report beside.",
+    "**The Timings chart rebuilt its series on every render.** The slow frames of `make soak` at commit "
+    "70992f9 named the panel's Timings chart (2.8 to 9.5 ms of them). It copied six deques of samples to "
+    "arrays and took six medians whenever a render had landed, on about every other frame of a drag. It now "
+    "rebuilds at most four times a second (at once when the sides shown change; "
+    "tests/test_viewer_timings.py). In `python -m glintview.soak.viewer --rounds 300` at commit 6ae6d82, "
+    "run with the chart before and after one after the other, the chart took 0.343 ms a frame on average "
+    "(slowest 5.59 ms) before and 0.128 ms (slowest 1.38 ms) after; the costliest part is now the Material "
+    "section's sliders (0.23 to 0.25 ms a frame).",
 ]
 
 
