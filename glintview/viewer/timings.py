@@ -94,9 +94,10 @@ class Chart:
 
     Its series and medians are rebuilt from the timers' samples when new samples arrived, at most once per
     ``refresh_s`` (or at once when the sides shown change): while a slider drags, a render lands on about
-    every other frame, and a rebuild (six deques copied to arrays, six medians) took 0.4 to 0.6 ms of a
-    0.9 ms median frame on llvmpipe (``make soak``'s viewer, 300 rounds). Four refreshes a second read as
-    live; between them the chart draws the arrays it already has.
+    every other frame, and a rebuild on each (six deques copied to arrays, six medians) made the chart the
+    panel's costliest part, 0.343 ms a frame on average against 0.128 ms rebuilt at most four times a
+    second (``python -m glintview.soak.viewer --rounds 300`` on llvmpipe; docs/reliability.md). Four
+    refreshes a second read as live; between them the chart draws the arrays it already has.
     """
 
     def __init__(self, refresh_s: float = 0.25):
