@@ -138,6 +138,7 @@ class Renderer:
         self.maps = maps.MapTextures(ctx)
         self._shadow: tuple | None = None  # (resolution, depth texture, framebuffer)
         self._environments: dict[tuple, object] = {}  # (spec, sun direction) -> EnvironmentTextures
+        self.stood_in = False  # the last render drew another sun's sky for its own (environment(stand_in=))
         self.memory_free = _gpu_memory_free  # a function of the context (tests replace it)
         self.hdr = self.ldr = self.depth = self.hdr_fbo = self.ldr_fbo = None
 
@@ -202,8 +203,13 @@ class Renderer:
     MAX_ENVIRONMENTS = 8
     ENVIRONMENT_BYTES = 1 << 30
 
-    def environment(self, values):
-        """The GL textures of ``values``' environment (glintview.environment), made at first use."""
+    def environment(self, values, stand_in: bool = False):
+        """The GL textures of ``values``' environment (glintview.environment), made at first use.
+
+        ``stand_in``: a slider or the camera is being dragged. A sky is made for each sun direction (0.15
+        to 0.2 s of prefiltering on llvmpipe's machine, several frames), so while the light is dragged under
+        it the most recently used sky on the GPU stands in for one not made yet, and ``self.stood_in`` says
+        so: the viewer draws again with the right sky when the drag ends, as it refines a coarse image."""
         import os
 
         from glintview import environment as env_mod
@@ -218,6 +224,11 @@ class Renderer:
             stamp = None  # environment.load names the problem
         key = (spec, stamp, sun if spec == "sky" else None)
         gpu = self._environments.pop(key, None)
+        if gpu is None and stand_in and spec == "sky":
+            last = next((g for k, g in reversed(self._environments.items()) if k[0] == "sky"), None)
+            if last is not None:
+                self.stood_in = True
+                return last  # not filed under this sun: the real sky is made when the drag ends
         if gpu is None:
             env = env_mod.load(spec, sun_direction=sun, base_dir=Path.cwd(), where="environment.map",
                                rotation=values["environment.rotation"])
@@ -334,8 +345,11 @@ class Renderer:
                                      "uShadowTexel": cam.texel, "uShadowInvSize": (1.0 / res, 1.0 / res)})
         return handle, fbo, res, self._vao(handle, gpu)
 
-    def render(self, scene: Scene, camera: str | None = None, size: tuple[int, int] | None = None) -> None:
-        """Draw all passes; the results stay in ``self.hdr`` (float) and ``self.ldr`` (8-bit sRGB)."""
+    def render(self, scene: Scene, camera: str | None = None, size: tuple[int, int] | None = None,
+               dragging: bool = False) -> None:
+        """Draw all passes; the results stay in ``self.hdr`` (float) and ``self.ldr`` (8-bit sRGB).
+        ``dragging``: a provisional image of a drag, in which a sky not made yet may stand in (environment)."""
+        self.stood_in = False
         size = size or scene.size
         v = scene.values
         ctx = self.ctx
@@ -352,7 +366,7 @@ class Renderer:
         self.bind_method_textures(shade.program, scene.values["material.method"])
         self.maps.bind(shade.program, v, MAP_UNIT)
         shadow = self._prepare_shadow(scene, gpu, shade) if v["light.shadows"] else None
-        env = self.environment(v) if v["environment.map"] != "none" else None
+        env = self.environment(v, stand_in=dragging) if v["environment.map"] != "none" else None
         background = None
         if env is not None:
             env.bind(shade.program, ENV_UNIT, intensity=v["environment.intensity"], rotation=v["environment.rotation"])

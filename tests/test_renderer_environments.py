@@ -74,3 +74,32 @@ def test_the_byte_bound_keeps_the_two_most_recent_environments(session, renderer
     renderer.environment(c)  # the third: the least recently used (a) goes
     assert renderer.held()["environments"] == 2 and len(made) == 3
     assert live.gl_objects()["Texture"] == before + 2 * len(gpu_a.textures)  # a's released; b's, c's live
+
+
+def test_a_dragged_light_draws_the_last_sky_until_the_drag_ends(session, renderer, made):
+    # a sky takes 0.15 to 0.2 s to make: while the light is dragged the last one stands in
+    a, b = sky_values(session, 20.0), sky_values(session, 35.0)
+    assert renderer.environment(a, stand_in=True) is not None and len(made) == 1  # no sky yet: made
+    gpu_a = renderer.environment(a)
+    renderer.stood_in = False
+    assert renderer.environment(b, stand_in=True) is gpu_a and renderer.stood_in
+    assert len(made) == 1 and renderer.held()["environments"] == 1  # b's sun not filed under a's sky
+    gpu_b = renderer.environment(b)  # the drag ended: b's own sky
+    assert gpu_b is not gpu_a and len(made) == 2
+    renderer.stood_in = False
+    assert renderer.environment(a, stand_in=True) is gpu_a and not renderer.stood_in  # on the GPU: its own
+
+
+def test_a_render_says_whether_a_sky_stood_in(session, renderer, made):
+    def scene(elevation):
+        s = scene_mod.parse({"geometry": {"generator": "plane", "args": {}}, "light": {"elevation": elevation},
+                             "environment": {"map": "sky"}, "render": {"size": [32, 32]},
+                             "camera": {"top": {"position": [0.0, -3.0, 2.0], "target": [0.0, 0.0, 0.0]}}},
+                            session.registry, "sky test scene")
+        return s
+
+    renderer.render(scene(20.0), "top")
+    renderer.render(scene(40.0), "top", dragging=True)
+    assert renderer.stood_in and len(made) == 1
+    renderer.render(scene(40.0), "top")  # the drag ended
+    assert not renderer.stood_in and len(made) == 2

@@ -254,3 +254,33 @@ def test_a_method_file_dropped_in_while_running_is_listed(tmp_path):
     assert "bad" not in bad_r["methods"] and "mine" in bad_r["methods"]
     assert [tuple(x) for p in bad_r["problems"] for x in p["locations"]] == [("shaders/glints/bad.glsl", 1)]
     assert bad_r["image"]["sha1"] == mine_r["image"]["sha1"]  # the picture is unchanged
+
+
+def test_a_light_dragged_under_the_sky_makes_one_sky_and_ends_on_its_own(tmp_path):
+    # each sun direction is a sky of its own (0.15 to 0.2 s to make): while the light's slider is dragged
+    # the last sky stands in (glintview/renderer.py environment), and the drag's end draws the right one
+    s = script(tmp_path, [
+        {"do": "wait_frames", "n": 2},
+        {"do": "drag", "key": "light.elevation", "position": 0.8},  # three motion events, as a hand makes
+        {"do": "wait_idle"},
+        {"do": "report", "path": "dragged.json"},
+    ])
+    # at --render-scale 0.125 (the refiner's least) a drag renders at full scale: no refinement after it
+    # draws the picture again, so the drag's end must (glintview/viewer/app.py: stood_in)
+    ok(viewer(tmp_path, "snow", "--script", s, "--render-scale", "0.125"))
+    dragged = json.loads((tmp_path / "dragged.json").read_text())
+    elevation = dragged["values"]["A"]["light.elevation"]
+    assert elevation != 25.0  # the scene's value: the drag moved the light
+    # the scene's sky and the drag's last: none for the sun's places on the way (one each before)
+    assert dragged["resources"]["held"]["environments"] == 2, dragged["resources"]["held"]
+    # the same light set in another viewer: the same picture, so the drag ended with its own sky
+    s = script(tmp_path, [
+        {"do": "wait_frames", "n": 2},
+        {"do": "set", "key": "light.elevation", "value": elevation},
+        {"do": "wait_idle"},
+        {"do": "report", "path": "set.json"},
+    ], name="set.json.script")
+    ok(viewer(tmp_path, "snow", "--script", s, "--render-scale", "0.125"))
+    typed = json.loads((tmp_path / "set.json").read_text())
+    assert typed["values"]["A"]["light.elevation"] == elevation
+    assert typed["image"]["sha1"] == dragged["image"]["sha1"]

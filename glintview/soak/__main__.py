@@ -28,9 +28,10 @@ NOT_BUILT = [
     ".mp4/.webm videos and folders of frames (under a temporary name beside the target, renamed into place; "
     "a folder swapped whole by renameat2) are killed mid-write by tests/test_killwrite.py in `make test`, "
     "which finds the old output intact and the killed writer's temporary removed by the next write",
-    "a light dragged under the sky: each sun direction is a sky of its own, made (or read from the cache) and "
-    "uploaded in the frame, and the soak's light jumps between 6 places instead (the renderer keeps 8 skies "
-    "on the GPU; tests/test_renderer_environments.py cycles more through it)",
+    "a light dragged under the sky: each sun direction is a sky of its own (0.15 to 0.2 s to make); while a "
+    "slider is held the last sky stands in and the sun's own is made when the drag ends "
+    "(tests/test_viewer_window.py, tests/test_renderer_environments.py), but the soak's light jumps between "
+    "6 places instead of being dragged (the renderer keeps 8 skies on the GPU)",
     "unreadable files in the corpus of bad input (tests/bad_input/cases.toml, 112 cases with meshes, maps and "
     "environments): the tests run as root, where permissions do not stop a read; a folder given as the scene "
     "file stands in",

@@ -162,6 +162,7 @@ class Viewer:
         self._screenshots: list[tuple[Path, str]] = []
         self._drag: tuple[str, int] | None = None
         self._rendered_key = None
+        self.stood_in = False  # the image on screen drew another sun's sky while the light was dragged
         self._key = None
         self._calm = 0
         self._viewport_px = (1, 1)
@@ -352,7 +353,9 @@ class Viewer:
             self._maybe_follow_probe()
             self._key = (self.model.revision, self.orbit, self._viewport_px, self.reloader.generation,
                          self._asset_stamps(now))
-            dirty = self._key != self._rendered_key
+            # an image drawn with a stand-in sky (the light dragged under the sky) is drawn again with its
+            # own when the drag ends
+            dirty = self._key != self._rendered_key or (self.stood_in and not interacting)
             full_pixels = self._viewport_px[0] * self._viewport_px[1]
             qe, ud = time.thread_time(), thread_usage()
             cpu_s, cpu_q = time.perf_counter() - t0, qe - q0
@@ -360,7 +363,7 @@ class Viewer:
             scale = self.refiner.decide(now, dirty, interacting, full_pixels, quick=reloaded)
             if self.recorder.active:
                 scale = 1.0  # recording: every frame, at the viewport's full size
-            rendered = scale is not None and self._render(scale)
+            rendered = scale is not None and self._render(scale, dragging=interacting)
             if rendered and self.recorder.active:
                 self._record()
             self.presenter.ensure_composite(fb)
@@ -530,16 +533,16 @@ class Viewer:
     # ============================================================ rendering
     def render_pending(self) -> bool:
         """A change not yet rendered, or a coarse image awaiting refinement."""
-        return self._key != self._rendered_key or self.refiner.pending
+        return self._key != self._rendered_key or self.refiner.pending or self.stood_in
 
-    def _render(self, scale: float) -> bool:
+    def _render(self, scale: float, dragging: bool = False) -> bool:
         r, m = self.renderer, self.model
         vw, vh = self._viewport_px
         size = (max(1, int(round(vw * scale))), max(1, int(round(vh * scale))))
         cam = self.orbit.camera(VIEW_CAMERA)
         size_changed = r.size != size
         r.resize(size)
-        ok, error = True, None
+        ok, error, stood_in = True, None, False
         t0 = time.perf_counter()
         for side, box in compare.scissors(m.divider, size, m.compare):
             scene = m.scene_for(side)
@@ -557,7 +560,8 @@ class Viewer:
             r.hdr_fbo.scissor = box
             r.ldr_fbo.scissor = box
             try:
-                r.render(scene, VIEW_CAMERA, size)
+                r.render(scene, VIEW_CAMERA, size, dragging=dragging)
+                stood_in = stood_in or r.stood_in
             except Exception as e:  # never end the loop: say so, keep the last image
                 ok, error = False, f"{type(e).__name__}: {e}"
         r.hdr_fbo.scissor = None
@@ -569,6 +573,7 @@ class Viewer:
             self.internal_size = size
             self.footprint = self._centre_footprint() if ok else None
         self._rendered_key = self._key
+        self.stood_in = stood_in
         if self.software:
             self.ctx.finish()
         self.refiner.note(scale, size[0] * size[1], (time.perf_counter() - t0) * 1e3)

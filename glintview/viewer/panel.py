@@ -178,6 +178,8 @@ class Panel:
                 imgui.set_tooltip(f"{v.model.scene.description}\n{v.model.scene.label}")
         refiner = v.refiner
         self._wrapped(refiner.status(), HINT if refiner.coarse else None)
+        if v.stood_in:
+            self._wrapped("sky: the last one stands in while the light moves", HINT)
         iw, ih = v.internal_size
         methods = " | ".join(f"{SIDES[i]}: {v.model.get('material.method', i)}" for i in range(2 if v.model.compare else 1))
         imgui.text_disabled(f"image {iw}x{ih}   {methods}" if v.presenter.has_image else f"no image yet   {methods}")
