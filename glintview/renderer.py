@@ -17,11 +17,11 @@ from __future__ import annotations
 
 import contextlib
 import math
+import time
+from pathlib import Path
 
 import moderngl
 import numpy as np
-
-from pathlib import Path
 
 from glintview import maps, textures, views
 from glintview.errors import WorkFailed, notice
@@ -139,6 +139,7 @@ class Renderer:
         self._shadow: tuple | None = None  # (resolution, depth texture, framebuffer)
         self._environments: dict[tuple, object] = {}  # (spec, sun direction) -> EnvironmentTextures
         self.stood_in = False  # the last render drew another sun's sky for its own (environment(stand_in=))
+        self.made_ms = 0.0  # the last render's time making environments (environment())
         self.memory_free = _gpu_memory_free  # a function of the context (tests replace it)
         self.hdr = self.ldr = self.depth = self.hdr_fbo = self.ldr_fbo = None
 
@@ -208,8 +209,10 @@ class Renderer:
 
         ``stand_in``: a slider or the camera is being dragged. A sky is made for each sun direction (0.15
         to 0.2 s of prefiltering on llvmpipe's machine, several frames), so while the light is dragged under
-        it the most recently used sky on the GPU stands in for one not made yet, and ``self.stood_in`` says
-        so: the viewer draws again with the right sky when the drag ends, as it refines a coarse image."""
+        it the sky on the GPU whose sun is nearest stands in for one not made yet (in the A/B split, a
+        side's own last sky rather than the other side's), and ``self.stood_in`` says so: the viewer draws
+        again with the right sky when the drag ends, as it refines a coarse image. ``self.made_ms`` adds up
+        the time spent making environments, which is not the cost of drawing the frame."""
         import os
 
         from glintview import environment as env_mod
@@ -225,16 +228,18 @@ class Renderer:
         key = (spec, stamp, sun if spec == "sky" else None)
         gpu = self._environments.pop(key, None)
         if gpu is None and stand_in and spec == "sky":
-            last = next((g for k, g in reversed(self._environments.items()) if k[0] == "sky"), None)
-            if last is not None:
+            skies = [(float(np.dot(k[2], sun)), g) for k, g in self._environments.items() if k[0] == "sky"]
+            if skies:
                 self.stood_in = True
-                return last  # not filed under this sun: the real sky is made when the drag ends
+                return max(skies, key=lambda s: s[0])[1]  # not filed under this sun: made when the drag ends
         if gpu is None:
+            t0 = time.perf_counter()
             env = env_mod.load(spec, sun_direction=sun, base_dir=Path.cwd(), where="environment.map",
                                rotation=values["environment.rotation"])
             for note in env.notes:
                 notice(note)
             gpu = EnvironmentTextures(self.ctx, env)
+            self.made_ms += (time.perf_counter() - t0) * 1e3
         self._environments[key] = gpu  # most recently used last
         while len(self._environments) > self.MAX_ENVIRONMENTS or (
                 len(self._environments) > 2
@@ -349,7 +354,7 @@ class Renderer:
                dragging: bool = False) -> None:
         """Draw all passes; the results stay in ``self.hdr`` (float) and ``self.ldr`` (8-bit sRGB).
         ``dragging``: a provisional image of a drag, in which a sky not made yet may stand in (environment)."""
-        self.stood_in = False
+        self.stood_in, self.made_ms = False, 0.0
         size = size or scene.size
         v = scene.values
         ctx = self.ctx

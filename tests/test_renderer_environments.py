@@ -2,6 +2,7 @@
 finds its sky still there, more skies than the bound release the oldest (their textures with them), and
 the byte bound keeps the two most recent (the A/B split's sides) at least."""
 
+import numpy as np
 import pytest
 
 from glintview import scene as scene_mod
@@ -80,6 +81,7 @@ def test_a_dragged_light_draws_the_last_sky_until_the_drag_ends(session, rendere
     # a sky takes 0.15 to 0.2 s to make: while the light is dragged the last one stands in
     a, b = sky_values(session, 20.0), sky_values(session, 35.0)
     assert renderer.environment(a, stand_in=True) is not None and len(made) == 1  # no sky yet: made
+    assert not renderer.stood_in
     gpu_a = renderer.environment(a)
     renderer.stood_in = False
     assert renderer.environment(b, stand_in=True) is gpu_a and renderer.stood_in
@@ -98,8 +100,33 @@ def test_a_render_says_whether_a_sky_stood_in(session, renderer, made):
                             session.registry, "sky test scene")
         return s
 
+    # made_ms: the time making skies, which the viewer leaves out of its drag cost model
     renderer.render(scene(20.0), "top")
+    assert renderer.made_ms > 0
     renderer.render(scene(40.0), "top", dragging=True)
-    assert renderer.stood_in and len(made) == 1
+    assert renderer.stood_in and len(made) == 1 and renderer.made_ms == 0
     renderer.render(scene(40.0), "top")  # the drag ended
-    assert not renderer.stood_in and len(made) == 2
+    assert not renderer.stood_in and len(made) == 2 and renderer.made_ms > 0
+    renderer.render(scene(40.0), "top")
+    assert renderer.made_ms == 0
+
+
+def test_the_nearest_sun_stands_in_so_each_side_of_the_split_keeps_its_own(session, renderer, made):
+    # the A/B split with two lights: side A's drag must not show side B's sun, which was filed last
+    side_a, side_b = sky_values(session, 15.0), sky_values(session, 75.0)
+    gpu_a, gpu_b = renderer.environment(side_a), renderer.environment(side_b)
+    assert renderer.environment(sky_values(session, 20.0), stand_in=True) is gpu_a  # A dragged from 15 to 20
+    assert renderer.environment(sky_values(session, 70.0), stand_in=True) is gpu_b
+    assert len(made) == 2 and renderer.stood_in
+
+
+def test_an_image_never_stands_in(session, renderer, made, tmp_path, monkeypatch):
+    # a user's environment image is one image whatever the light: nothing to stand in for
+    from test_environment import _write_exr
+
+    monkeypatch.chdir(tmp_path)
+    _write_exr(tmp_path / "env.exr", np.full((32, 64, 3), 0.25))
+    renderer.environment(sky_values(session, 20.0))
+    values = dict(sky_values(session, 20.0), **{"environment.map": "env.exr"})
+    gpu = renderer.environment(values, stand_in=True)
+    assert len(made) == 2 and not renderer.stood_in and gpu.nbytes > 0

@@ -165,6 +165,20 @@ def test_the_wall_timer_drops_the_first_frame_of_each_program_too():
     assert len(t.samples["shade"]) == 3 and t.dropped == 2
 
 
+def test_samples_taken_count_on_past_a_full_history_and_a_clear():
+    # the viewer's chart tells new samples by this count: a full history's length no longer changes
+    t, gl = gpu_timer(history=3)
+    w = timing.WallTimer(no_flush_context(), history=3)
+    for _ in range(6):  # the first frame of the program is dropped: 5 samples each
+        frame(t)
+        t.collect(wait=True)
+        frame(w)
+    assert len(t.samples["shade"]) == len(w.samples["shade"]) == 3 and t.taken == w.taken == 5
+    t.clear()
+    w.clear()
+    assert t.taken == w.taken == 5
+
+
 def test_the_history_holds_as_many_frames_as_asked_for():
     t, gl = gpu_timer(history=2000)
     for _ in range(1501):

@@ -55,3 +55,21 @@ def test_the_viewer_records_a_camera_motion(tmp_path):
     assert len(frames) == 4
     assert all(f.shape == (240, 160, 3) for f in frames)  # the viewport at its full size, not the 0.5 scale
     assert all(np.abs(a.astype(int) - b).mean() > 0.5 for a, b in zip(frames, frames[1:]))
+
+
+def test_a_recording_draws_each_sun_its_own_sky_while_the_light_is_dragged(tmp_path):
+    # outside a recording a held slider lets the nearest sky stand in for a new sun's (0.15 s each to
+    # make); a recording's frames are each the real picture (glintview/viewer/app.py)
+    actions = [{"do": "record", "path": "rec.mp4", "frames": 14, "frame": 2},
+               {"do": "drag", "key": "light.elevation", "position": 0.8},
+               {"do": "wait_frames", "n": 2},
+               {"do": "report", "path": "state.json"}]
+    (tmp_path / "s.json").write_text(json.dumps(actions))
+    cmd = [XVFB, "-a", "-s", "-screen 0 1280x1024x24", sys.executable, "-m", "glintview", "--debug", "view",
+           "snow", "--size", "400x240", "--panel-width", "240", "--render-scale", "0.5", "--script", "s.json"]
+    r = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    state = json.loads((tmp_path / "state.json").read_text())
+    assert state["values"]["A"]["light.elevation"] != 25.0  # the drag moved the light
+    # the scene's sky and one for each sun the drag drew on the way (a stand-in would have left 2)
+    assert state["resources"]["held"]["environments"] > 2, state["resources"]["held"]

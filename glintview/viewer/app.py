@@ -363,7 +363,8 @@ class Viewer:
             scale = self.refiner.decide(now, dirty, interacting, full_pixels, quick=reloaded)
             if self.recorder.active:
                 scale = 1.0  # recording: every frame, at the viewport's full size
-            rendered = scale is not None and self._render(scale, dragging=interacting)
+            # a recording's frames are each the real thing: no stand-in sky in them (record.py)
+            rendered = scale is not None and self._render(scale, dragging=interacting and not self.recorder.active)
             if rendered and self.recorder.active:
                 self._record()
             self.presenter.ensure_composite(fb)
@@ -532,7 +533,7 @@ class Viewer:
 
     # ============================================================ rendering
     def render_pending(self) -> bool:
-        """A change not yet rendered, or a coarse image awaiting refinement."""
+        """A change not yet rendered, a coarse image awaiting refinement, or a stand-in sky awaiting its own."""
         return self._key != self._rendered_key or self.refiner.pending or self.stood_in
 
     def _render(self, scale: float, dragging: bool = False) -> bool:
@@ -542,7 +543,7 @@ class Viewer:
         cam = self.orbit.camera(VIEW_CAMERA)
         size_changed = r.size != size
         r.resize(size)
-        ok, error, stood_in = True, None, False
+        ok, error, stood_in, made_ms = True, None, False, 0.0
         t0 = time.perf_counter()
         for side, box in compare.scissors(m.divider, size, m.compare):
             scene = m.scene_for(side)
@@ -561,7 +562,7 @@ class Viewer:
             r.ldr_fbo.scissor = box
             try:
                 r.render(scene, VIEW_CAMERA, size, dragging=dragging)
-                stood_in = stood_in or r.stood_in
+                stood_in, made_ms = stood_in or r.stood_in, made_ms + r.made_ms
             except Exception as e:  # never end the loop: say so, keep the last image
                 ok, error = False, f"{type(e).__name__}: {e}"
         r.hdr_fbo.scissor = None
@@ -576,7 +577,9 @@ class Viewer:
         self.stood_in = stood_in
         if self.software:
             self.ctx.finish()
-        self.refiner.note(scale, size[0] * size[1], (time.perf_counter() - t0) * 1e3)
+        # the cost model of drags is the drawing's: a sky made in this render (0.15 s) would make the next
+        # drag start coarser than it needs
+        self.refiner.note(scale, size[0] * size[1], (time.perf_counter() - t0) * 1e3 - made_ms)
         self.render_count += 1
         return True
 

@@ -141,7 +141,9 @@ class Panel:
         mark("compare, presets, record, shaders")
         if self._header("Timings"):
             shown = self.v.timers_shown()
-            version = (self.v.render_count, sum(len(d) for t in shown.values() for d in t.samples.values()))
+            # new samples (a GPU query's result lands frames after its render) or fewer (a clear)
+            version = (self.v.render_count, sum(t.taken for t in shown.values()),
+                       sum(len(d) for t in shown.values() for d in t.samples.values()))
             self.chart.draw(shown, self.v.timer_kind, self.v.renderer_name, self.v.clock,
                             imgui.get_content_region_avail().x, version)
         mark("timings")

@@ -24,7 +24,7 @@ Actions (optional fields in brackets):
   library keeps the last good program until the file is back);
 * ``wait_reload`` [timeout]: until the library rebuilt (or failed to rebuild) after the last edit, and a
   successful rebuild's image is on screen;
-* ``wait_idle`` [timeout]: until no coarse image awaits refinement; ``wait_frames`` n;
+* ``wait_idle`` [timeout]: until no coarse image awaits refinement (nor a stand-in sky its own); ``wait_frames`` n;
 * ``screenshot`` path [what window|scene]; ``report`` path (JSON: values, uniforms, shader
   problems, reload latencies, timings, CPU per frame);
 * ``save_preset`` path; ``load_preset`` path; ``quit``;

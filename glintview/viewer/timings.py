@@ -107,7 +107,7 @@ class Chart:
         self._built_at = -float("inf")
         self._series: list[tuple[str, str, str, np.ndarray, np.ndarray]] = []  # label, side, pass, xs, ys
         self._lines: list[str] = []
-        self._xs: dict[int, np.ndarray] = {}  # 0..n-1 by length, shared by the series
+        self._xs = np.arange(HISTORY, dtype=np.float64)  # the series' x: its first n for n samples
         self._cpu: float | None = None
         self._cpu_at = -float("inf")
         self.rebuilds = 0
@@ -125,12 +125,6 @@ class Chart:
         self.rebuilds += 1
         return True
 
-    def _xs_for(self, n: int) -> np.ndarray:
-        xs = self._xs.get(n)
-        if xs is None:
-            xs = self._xs[n] = np.arange(n, dtype=np.float64)
-        return xs
-
     def _rebuild(self, timers: dict) -> None:
         self._series, self._lines = [], []
         for side, timer in timers.items():
@@ -141,7 +135,7 @@ class Chart:
                     continue
                 ys = recent(samples)
                 label = f"{name} {side}" if len(timers) > 1 else name
-                self._series.append((label, side, name, self._xs_for(len(ys)), ys))
+                self._series.append((label, side, name, self._xs[:len(ys)], ys))
                 meds.append((name, middle(ys)))
             if meds:
                 prefix = f"{side}: " if len(timers) > 1 else ""
