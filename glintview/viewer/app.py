@@ -386,7 +386,8 @@ class Viewer:
                 if rendered:
                     t.frame_end()
             cpu_s += time.perf_counter() - t3  # bookkeeping after the GL work of the frame
-            cpu_q += time.thread_time() - q3
+            after_q = time.thread_time() - q3  # read once: the phases must add up to cpu_q exactly
+            cpu_q += after_q
             self.clock.cpu_ms.append(cpu_s * 1e3)
             # the same spans in this thread's CPU time: what the wall clock adds to it is time the thread
             # waited (a disk's fsync, the scheduler giving the core to another process), not work
@@ -396,7 +397,7 @@ class Viewer:
             # camera, the asset files' stamps), the bookkeeping after GL: together the frame's CPU time
             self.phases.note(self.frame, cpu_q * 1e3, ((qa - q0) * 1e3, (qb - qa) * 1e3, (qc - qb) * 1e3,
                                                        (qd - qc) * 1e3, (qe - qd) * 1e3,
-                                                       (time.thread_time() - q3) * 1e3),
+                                                       after_q * 1e3),
                              m0 - poll_s if not reloaded else m0, (u0, ud), time.monotonic(), self.panel.parts)
             self.gc_clock.end_frame()
             self._write_screenshots()
