@@ -27,7 +27,11 @@ pytestmark = [
 
 
 def viewer(tmp_path, *args, timeout=90):
-    cmd = [XVFB, "-a", "-s", "-screen 0 1280x1024x24", sys.executable, "-m", "glintview", "--debug", "view",
+    # -f: xvfb-run's X authority file in the test's folder, not in a temporary folder of its own. Its removal
+    # of that folder failed in 2 of 3 clean-clone CI runs on 2026-12-16 (exit 5, "problem while cleaning up
+    # temporary directory", the viewer's own exit status lost), each time on the same test, never when run
+    # alone; the cause is not known. With -f there is no such folder to remove.
+    cmd = [XVFB, "-a", "-f", str(tmp_path / ".Xauthority"), "-s", "-screen 0 1280x1024x24", sys.executable, "-m", "glintview", "--debug", "view",
            "--size", f"{SIZE[0]}x{SIZE[1]}", "--panel-width", str(PANEL), "--render-scale", "0.5", *map(str, args)]
     return subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, timeout=timeout)
 
