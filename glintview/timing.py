@@ -100,7 +100,7 @@ class WallTimer:
         self.ctx = ctx
         self.history = history
         self.samples: dict[str, deque] = defaultdict(lambda: deque(maxlen=history))
-        self.taken = 0  # samples taken in all, clear() or not: how a chart tells new ones in a full history
+        self.changes = 0  # samples added or cleared so far: how a chart tells new ones in a full history
         self.frames = _Frames()
         self.dropped = 0
         if kind:
@@ -122,7 +122,7 @@ class WallTimer:
                 self.dropped += 1
             else:
                 self.samples[name].append((time.perf_counter() - t0) * 1e3)
-                self.taken += 1
+                self.changes += 1
 
     def frame_end(self) -> None:
         """After a frame: the frame after a discard() is over and counts no longer."""
@@ -135,6 +135,7 @@ class WallTimer:
         """Drop the samples taken so far (after warm-up frames)."""
         for s in self.samples.values():
             s.clear()
+        self.changes += 1
 
     def discard(self) -> None:
         """clear(), and skip the passes of the next frame: on llvmpipe the first draw
@@ -217,7 +218,7 @@ class GpuTimer:
         software = info(ctx).is_software if software is None else software
         self.kind = GPU_ON_SOFTWARE if software else GPU
         self.samples: dict[str, deque] = defaultdict(lambda: deque(maxlen=history))
-        self.taken = 0  # samples taken in all, clear() or not: how a chart tells new ones in a full history
+        self.changes = 0  # samples added or cleared so far: how a chart tells new ones in a full history
         self.frames = _Frames()
         self._free: dict[str, list[int]] = {}
         self._all: list[int] = []
@@ -272,7 +273,7 @@ class GpuTimer:
                 self._free[name].append(q)
                 if counted and ns != NO_RESULT:
                     self.samples[name].append(ns / 1e6)
-                    self.taken += 1
+                    self.changes += 1
                 else:
                     self.dropped += 1
 
@@ -285,6 +286,7 @@ class GpuTimer:
         self.collect(wait=True)
         for s in self.samples.values():
             s.clear()
+        self.changes += 1
 
     def discard(self) -> None:
         """clear(), and do not count the next frame (after a reload)."""

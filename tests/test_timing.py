@@ -165,7 +165,7 @@ def test_the_wall_timer_drops_the_first_frame_of_each_program_too():
     assert len(t.samples["shade"]) == 3 and t.dropped == 2
 
 
-def test_samples_taken_count_on_past_a_full_history_and_a_clear():
+def test_changes_count_on_past_a_full_history_and_at_a_clear():
     # the viewer's chart tells new samples by this count: a full history's length no longer changes
     t, gl = gpu_timer(history=3)
     w = timing.WallTimer(no_flush_context(), history=3)
@@ -173,10 +173,10 @@ def test_samples_taken_count_on_past_a_full_history_and_a_clear():
         frame(t)
         t.collect(wait=True)
         frame(w)
-    assert len(t.samples["shade"]) == len(w.samples["shade"]) == 3 and t.taken == w.taken == 5
+    assert len(t.samples["shade"]) == len(w.samples["shade"]) == 3 and t.changes == w.changes == 5
     t.clear()
     w.clear()
-    assert t.taken == w.taken == 5
+    assert t.changes == w.changes == 6  # a clear is a change too: the chart shows the empty history
 
 
 def test_the_history_holds_as_many_frames_as_asked_for():

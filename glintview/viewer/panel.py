@@ -140,12 +140,8 @@ class Panel:
             self._shaders()
         mark("compare, presets, record, shaders")
         if self._header("Timings"):
-            shown = self.v.timers_shown()
-            # new samples (a GPU query's result lands frames after its render) or fewer (a clear)
-            version = (self.v.render_count, sum(t.taken for t in shown.values()),
-                       sum(len(d) for t in shown.values() for d in t.samples.values()))
-            self.chart.draw(shown, self.v.timer_kind, self.v.renderer_name, self.v.clock,
-                            imgui.get_content_region_avail().x, version)
+            self.chart.draw(self.v.timers_shown(), self.v.timer_kind, self.v.renderer_name, self.v.clock,
+                            imgui.get_content_region_avail().x)
         mark("timings")
         imgui.end()
         mark("end")
@@ -181,7 +177,7 @@ class Panel:
         refiner = v.refiner
         self._wrapped(refiner.status(), HINT if refiner.coarse else None)
         if v.stood_in:
-            self._wrapped("sky: the last one stands in while the light moves", HINT)
+            self._wrapped("sky: the nearest one made stands in while the light moves", HINT)
         iw, ih = v.internal_size
         methods = " | ".join(f"{SIDES[i]}: {v.model.get('material.method', i)}" for i in range(2 if v.model.compare else 1))
         imgui.text_disabled(f"image {iw}x{ih}   {methods}" if v.presenter.has_image else f"no image yet   {methods}")

@@ -112,10 +112,12 @@ class Chart:
         self._cpu_at = -float("inf")
         self.rebuilds = 0
 
-    def update(self, timers: dict, version, now: float) -> bool:
-        """Rebuild the series if ``version`` (which changes with new samples) moved and the last rebuild is
-        ``refresh_s`` old, or if the sides shown changed; True if it rebuilt."""
+    def update(self, timers: dict, now: float) -> bool:
+        """Rebuild the series if the timers' samples changed (``changes``: a GPU query's result lands frames
+        after its render) and the last rebuild is ``refresh_s`` old, or if the sides shown changed; True if
+        it rebuilt."""
         sides = tuple(timers)
+        version = sum(t.changes for t in timers.values())  # each only grows: any change moves the sum
         if version == self._version and sides == self._sides:
             return False
         if sides == self._sides and now - self._built_at < self.refresh_s:
@@ -142,12 +144,12 @@ class Chart:
                 total = sum(m for _, m in meds)
                 self._lines.append(prefix + "  ".join(f"{n} {m:.2f}" for n, m in meds) + f"  = {total:.2f} ms (median)")
 
-    def draw(self, timers: dict, kind: str, renderer_name: str, clock: FrameClock, width: float, version) -> None:
-        """The chart (one line per pass and side), medians, frame rate; ``version`` changes with new samples."""
+    def draw(self, timers: dict, kind: str, renderer_name: str, clock: FrameClock, width: float) -> None:
+        """The chart (one line per pass and side), medians, frame rate."""
         from imgui_bundle import imgui, implot
 
         now = time.perf_counter()
-        self.update(timers, version, now)
+        self.update(timers, now)
         if now - self._cpu_at > self.refresh_s:
             self._cpu_at = now
             self._cpu = median(clock.cpu_ms, 120)
