@@ -136,11 +136,13 @@ def exchange(a: Path, b: Path) -> bool:
     this way is never missing. False where the system or the file system cannot (nothing changed)."""
     import ctypes
 
-    try:
-        renameat2 = ctypes.CDLL(None).renameat2  # glibc 2.28 and later
-    except (OSError, AttributeError, TypeError):  # no such call, or no C library to load by None (Windows)
+    from glintview.libc import function
+
+    # glibc 2.28 and later; None without the call, or without a C library to load by None (Windows)
+    renameat2 = function("renameat2", ctypes.c_int, ctypes.c_int, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p,
+                         ctypes.c_uint)
+    if renameat2 is None:
         return False
-    renameat2.argtypes = (ctypes.c_int, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_uint)
     at_fdcwd, rename_exchange = -100, 2
     return renameat2(at_fdcwd, os.fsencode(a), at_fdcwd, os.fsencode(b), rename_exchange) == 0
 

@@ -131,6 +131,10 @@ class WallTimer:
     def collect(self, wait: bool = False) -> None:
         """Wall samples are complete when taken."""
 
+    def held(self) -> int:
+        """GL queries held: none (the clock is the host's)."""
+        return 0
+
     def clear(self) -> None:
         """Drop the samples taken so far (after warm-up frames)."""
         for s in self.samples.values():

@@ -43,3 +43,19 @@ def test_a_fresh_name_is_deleted_again(ctx):
     for kind in live.KINDS:
         assert live._fresh_name(rawgl.library(), kind) > 0, kind
     assert live.gl_objects() == before
+
+
+def test_resident_memory_by_mapping_adds_up_and_sees_a_large_block():
+    import numpy as np
+
+    before = live.mappings_kb()
+    assert before is not None and all(v >= 0 for v in before.values())
+    # the parts add up to the process's resident memory (read a moment apart: a few pages may differ)
+    assert abs(sum(before.values()) - live.rss_kb()) < 1024
+    # an array of 16 MiB, touched (glibc maps a block that large on its own, private and anonymous), counts
+    # among the large maps and not in the heap or the files
+    block = np.ones(16 << 20, dtype=np.uint8)
+    after = live.mappings_kb()
+    assert after["large"] - before["large"] >= 16 * 1024 - 64
+    assert abs(after["heap"] - before["heap"]) < 1024 and abs(after["files"] - before["files"]) < 1024
+    del block

@@ -279,6 +279,11 @@ def test_the_wall_timer_records_milliseconds(monkeypatch):
     assert list(t.samples["shade"]) == [pytest.approx(250.0, rel=1e-12)]
 
 
+def test_a_wall_timer_holds_no_gl_query():
+    # the viewer's report adds up every timer's held() queries (what its live GL objects are made of)
+    assert timing.WallTimer(no_flush_context()).held() == 0
+
+
 def test_the_gpu_timer_records_milliseconds():
     # GL_TIME_ELAPSED is in nanoseconds: 2,500,000 ns is 2.5 ms
     t, gl = gpu_timer()

@@ -123,23 +123,24 @@ def malloc_kb() -> dict | None:
     (held, not returned: fragmentation), in use (the difference), and in mmapped chunks; None elsewhere."""
     import re
 
-    try:
-        libc = ctypes.CDLL(None)
-        libc.open_memstream.restype = ctypes.c_void_p
-        libc.open_memstream.argtypes = [ctypes.POINTER(ctypes.c_char_p), ctypes.POINTER(ctypes.c_size_t)]
-        libc.malloc_info.argtypes = [ctypes.c_int, ctypes.c_void_p]
-        libc.fclose.argtypes = [ctypes.c_void_p]
-        libc.free.argtypes = [ctypes.c_void_p]
-    except (OSError, AttributeError):
+    from glintview.libc import function
+
+    open_memstream = function("open_memstream", ctypes.c_void_p, ctypes.POINTER(ctypes.c_void_p),
+                              ctypes.POINTER(ctypes.c_size_t))
+    malloc_info = function("malloc_info", ctypes.c_int, ctypes.c_int, ctypes.c_void_p)
+    fclose = function("fclose", ctypes.c_int, ctypes.c_void_p)
+    c_free = function("free", None, ctypes.c_void_p)
+    if any(f is None for f in (open_memstream, malloc_info, fclose, c_free)):
         return None
-    buf, size = ctypes.c_char_p(), ctypes.c_size_t()
-    fp = libc.open_memstream(ctypes.byref(buf), ctypes.byref(size))
+    # the buffer as a plain address: a c_char_p cast to c_void_p holds itself in a cycle (one per report)
+    buf, size = ctypes.c_void_p(), ctypes.c_size_t()
+    fp = open_memstream(ctypes.byref(buf), ctypes.byref(size))
     if not fp:
         return None
-    libc.malloc_info(0, fp)
-    libc.fclose(fp)
-    xml = ctypes.string_at(buf, size.value).decode("ascii", "replace")
-    libc.free(ctypes.cast(buf, ctypes.c_void_p))
+    malloc_info(0, fp)
+    fclose(fp)
+    xml = ctypes.string_at(buf.value, size.value).decode("ascii", "replace")
+    c_free(buf)
     tail = xml[xml.rfind("</heap>"):]  # the totals over every arena follow the last heap
     def total(kind, what="total"):
         m = re.search(rf'<{what} type="{kind}"(?: count="\d+")? size="(\d+)"', tail)
@@ -163,14 +164,49 @@ def rss_split_kb() -> dict | None:
     return out
 
 
+def mappings_kb() -> dict | None:
+    """Resident memory by mapping (/proc/self/smaps), in KiB: the main heap (brk), anonymous maps of 1 MiB or
+    more (glibc's own maps of large blocks, Python's 1 MiB arenas, threads' heaps, the software renderer's
+    textures), other anonymous maps (stacks, JIT code, small maps) and mapped files; None without /proc.
+    Which of these grows says where a leak is (docs/reliability.md: the viewer soak's slope was in the
+    large maps: Python's arenas)."""
+    out = {"heap": 0, "large": 0, "small": 0, "files": 0}
+    kind = None
+    try:
+        with open("/proc/self/smaps", encoding="ascii", errors="replace") as f:
+            for line in f:
+                if line.startswith("Rss:"):
+                    if kind is not None:
+                        out[kind] += int(line.split()[1])
+                    continue
+                head = line.split(None, 5)
+                if len(head) >= 5 and "-" in head[0] and not head[0].endswith(":"):  # a mapping's first line
+                    path = head[5].strip() if len(head) > 5 else ""
+                    lo, _, hi = head[0].partition("-")
+                    try:
+                        size = int(hi, 16) - int(lo, 16)
+                    except ValueError:
+                        kind = None
+                        continue
+                    if path == "[heap]":
+                        kind = "heap"
+                    elif path and not path.startswith("["):
+                        kind = "files"
+                    elif not path and "x" not in head[1] and size >= 1 << 20:
+                        kind = "large"
+                    else:
+                        kind = "small"
+    except OSError:
+        return None
+    return out
+
+
 def trim() -> bool:
     """Give the free memory glibc's heaps hold back to the system (malloc_trim(0)); False where there is none."""
-    try:
-        libc = ctypes.CDLL(None)
-        libc.malloc_trim.argtypes = [ctypes.c_size_t]
-        return bool(libc.malloc_trim(0))
-    except (OSError, AttributeError):
-        return False
+    from glintview.libc import function
+
+    malloc_trim = function("malloc_trim", ctypes.c_int, ctypes.c_size_t)
+    return bool(malloc_trim(0)) if malloc_trim is not None else False
 
 
 M_MMAP_THRESHOLD = -3
@@ -180,9 +216,7 @@ def mmap_large_allocations(threshold: int = 1 << 20) -> bool:
     """Have glibc map every allocation of ``threshold`` bytes or more on its own (mallopt M_MMAP_THRESHOLD,
     which also stops glibc raising the threshold after each large free), so a large array (an image, a
     sky) goes back to the system when freed instead of leaving a hole in a heap; False where there is none."""
-    try:
-        libc = ctypes.CDLL(None)
-        libc.mallopt.argtypes = [ctypes.c_int, ctypes.c_int]
-        return bool(libc.mallopt(M_MMAP_THRESHOLD, threshold))
-    except (OSError, AttributeError):
-        return False
+    from glintview.libc import function
+
+    mallopt = function("mallopt", ctypes.c_int, ctypes.c_int, ctypes.c_int)
+    return bool(mallopt(M_MMAP_THRESHOLD, threshold)) if mallopt is not None else False

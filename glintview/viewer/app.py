@@ -761,10 +761,10 @@ class Viewer:
 
 
     def _held(self) -> dict[str, int]:
-        """What the viewer's caches hold (its renderer's, and the A/B pair's timer queries; a wall-clock timer
-        holds none): what the live GL objects in the same report are made of."""
+        """What the viewer's caches hold (its renderer's, and the A/B pair's timer queries): what the live GL
+        objects in the same report are made of."""
         held = dict(self.renderer.held())
-        held["timer queries"] = sum(t.held() for t in self.timers.values() if hasattr(t, "held"))
+        held["timer queries"] = sum(t.held() for t in self.timers.values())
         return held
 
     @staticmethod
@@ -806,4 +806,4 @@ def _resources() -> dict:
     from glintview.soak import live
 
     return {"rss_kb": live.rss_kb(), "gl_objects": live.gl_objects(), "rss_split_kb": live.rss_split_kb(),
-            "malloc_kb": live.malloc_kb(), "python": live.python_heap()}
+            "malloc_kb": live.malloc_kb(), "mappings_kb": live.mappings_kb(), "python": live.python_heap()}

@@ -1,0 +1,45 @@
+"""The C library opened once (glintview/libc.py): the soaks' measures make no garbage a collection must free."""
+
+import ctypes
+import gc
+
+from glintview import libc
+from glintview.soak import live
+
+
+def _garbage_after(calls) -> int:
+    """Objects in reference cycles left by ``calls`` (gc.collect's count of unreachable ones), after a first
+    round of them (a first call's imports make a few types once)."""
+    calls()
+    gc.collect()
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        calls()
+        return gc.collect()
+    finally:
+        if was:
+            gc.enable()
+
+
+def test_the_reports_measures_leave_no_cycles():
+    # The viewer freezes start-up's objects, after which a full collection comes rarely: a cycle made per
+    # report stays. A CDLL opened per call left about 30 objects in cycles each (10,540 after 340 reports'
+    # worth, 2.4 MB), and a c_char_p cast to c_void_p two more; none now.
+    def calls():
+        for _ in range(20):
+            live.malloc_kb()
+            live.trim()
+            live.python_heap()
+            live.rss_split_kb()
+
+    assert _garbage_after(calls) == 0
+
+
+def test_a_function_is_made_once_per_signature():
+    a = libc.function("malloc_trim", ctypes.c_int, ctypes.c_size_t)
+    assert a is libc.function("malloc_trim", ctypes.c_int, ctypes.c_size_t)
+    # another signature gets a pointer of its own: setting its types does not change the first one's
+    b = libc.function("malloc_trim", ctypes.c_long, ctypes.c_size_t)
+    assert b is not a and a.restype is ctypes.c_int and b.restype is ctypes.c_long
+    assert libc.function("no_such_call_in_any_libc", None) is None
