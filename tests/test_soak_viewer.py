@@ -93,6 +93,30 @@ def test_memory_is_compared_at_the_same_point_of_the_cycle():
     assert leak.rss_growth > 0.01
 
 
+def test_memory_is_judged_by_a_line_through_the_means_of_whole_cycles():
+    # the swing above (2% between reports, the A/B split on at every other one) over the 96 reports after the
+    # warm-up: 8 whole cycles, flat, met; the same with a leak of 2% over the run is not
+    def swing(r):
+        return 300_000 + (6_000 if r % 10 == 0 else 0)
+
+    flat = viewer.Result(0, 0.0, 0, 120, rows=_rows(swing))
+    t = flat.rss_trend
+    assert t is not None and t.blocks == 8 == len(t.points) and t.span_s == 595 - 120
+    assert t.growth == pytest.approx(0.0, abs=1e-9) and flat.memory_ok and flat.gl_ok
+    leak = viewer.Result(0, 0.0, 0, 120, rows=_rows(lambda r: swing(r) + 6_000 * (r - 120) / 475))
+    assert leak.rss_trend.growth == pytest.approx(0.02, abs=0.002)
+    assert not leak.memory_ok and leak.gl_ok and not leak.ok
+    # the two reports the summary prints beside the line see the same leak
+    assert leak.rss_growth > 0.01
+
+
+def test_a_short_run_is_judged_by_its_compared_reports():
+    short = viewer.Result(0, 0.0, 0, 20, rows=_rows(lambda r: 300_000 + r, last=100))
+    assert short.rss_trend is None and short.memory_ok  # +0.03%
+    grown = viewer.Result(0, 0.0, 0, 20, rows=_rows(lambda r: 300_000 + 60 * r, last=100))
+    assert grown.rss_trend is None and grown.rss_growth > 0.01 and not grown.memory_ok
+
+
 def test_a_run_shorter_than_two_cycles_compares_its_first_and_last_reports():
     short = viewer.Result(0, 0.0, 0, 20, rows=_rows(lambda r: 300_000 + r, last=100))
     first, last = short.compared()

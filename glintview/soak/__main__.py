@@ -137,6 +137,33 @@ FINDINGS = [
     "compared between reports at the same point of the script's 60-round cycle (glintview/soak/viewer.py "
     "CYCLE; tests/test_soak_viewer.py: such a swing is not growth, a leak of 2% is); the summary gives the "
     "first-to-last figure and the range of every report beside.",
+    "**The slope in memory was the measurement's own.** Every viewer soak's resident memory rose by 0.10 to "
+    "0.16 MB a minute after the warm-up (a least-squares line through the per-minute tables of the reports at "
+    "commits d684feb, 9cdf064 and c126f4b). With /proc/PID/smaps of the viewer sampled every 20 s beside "
+    "`python -m glintview.soak.viewer --minutes 20` at commit 69a07ee (a sampler outside the repository; the "
+    "per-minute table now has the same split, live.mappings_kb), the main heap stayed at 114.1 MB and the "
+    "mapped files at 111.8 MB from the second minute on, and all the rise, +158 KiB a minute, was in "
+    "anonymous maps of 1 MiB or more, where Python's arenas are. Each report opened the C library anew "
+    "through ctypes for glibc's heap statistics, as each hot-reload rebuild did for malloc_trim; a CDLL is "
+    "a reference cycle, and with start-up's objects frozen (gc.freeze) a full collection waits for some "
+    "64,000 objects to age into the oldest generation, so none ran. `python -c \"import gc; from "
+    "glintview.soak import live; gc.collect(); gc.freeze(); gc.disable(); a = live.rss_kb(); "
+    "[live.malloc_kb() for _ in range(340)]; print(live.rss_kb() - a, gc.collect())\"` (340 calls, a "
+    "20-minute run's reports) printed 2496 KiB and 10,540 objects in cycles at 69a07ee, and prints 148 KiB "
+    "(the first call's imports) and 0 now: the library is opened once (glintview/libc.py; "
+    "tests/test_libc.py: the reports' measures leave no cycle, 860 objects over 20 rounds before).",
+    "**Memory is judged by a line through cycle means.** A report's resident memory depends on what is "
+    "alive when it is taken (skies, images, render targets in blocks of megabytes; the A/B split's "
+    "6 MB): over the run at 16c4e07 the reports after the warm-up spanned 384.8 to 397.0 MB, 3% of the "
+    "process, so two reports compared, even at the same point of the script's cycle, measured that swing "
+    "more than any trend (+1.0% there, +0.9% and +0.6% in the two runs before, on the same slope). Each "
+    "whole 60-round cycle of reports (12 reports, every state the script visits equally often) is now "
+    "averaged into one point, a least-squares line is fitted through the points against time, and the "
+    "goal is met when the line's one-sided 95% bound on growth over the run is under 1% "
+    "(glintview/soak/trend.py; tests/test_soak_trend.py: the t quantile against the tables, the bound's "
+    "coverage simulated, a 2% leak fails). Over the 22 cycles of the run at 69a07ee the line gave +0.40% "
+    "+- 0.14% (bound +0.63%), against +0.77% from two reports. The two-report figures stay in the table "
+    "beside the line.",
     "**The Timings chart rebuilt its series on every render.** The slow frames of `make soak` at commit "
     "70992f9 named the panel's Timings chart (2.8 to 9.5 ms of them). It copied six deques of samples to "
     "arrays and took six medians whenever a render had landed, on about every other frame of a drag. It now "
@@ -263,7 +290,7 @@ def main(argv=None) -> int:
                      f"exit {v.rc}; after round {v.warm_round}: {_compared(v)}; "
                      f"slowest frame {_x(w)} the median CPU time of the viewer's thread ({_ms(v.median_ms)} ms), "
                      f"{v.slow_frames} of {len(v.frame_ms)} frames over {viewer.SLOW:g}x; {_machine(v)}",
-                     f"memory and GL objects under +1%, no frame over {viewer.SLOW:g}x the median CPU time beyond "
+                     f"memory and GL objects growing under 1% (the fitted line's 95% bound), no frame over {viewer.SLOW:g}x the median CPU time beyond "
                      f"those the machine's own stalls explain",
                      "yes" if v.ok else "**no**"))
         details.append(viewer_details(v))
@@ -299,8 +326,8 @@ def _ms(x) -> str:
 
 
 def _compared(v) -> str:
-    """The viewer soak's memory and GL objects, between the reports they are judged by."""
-    from glintview.soak import viewer
+    """The viewer soak's memory and GL objects: the fitted growth they are judged by, and two reports."""
+    from glintview.soak import trend, viewer
 
     pair, lo_hi = v.compared(), v.rss_range
     if pair is None:
@@ -311,7 +338,20 @@ def _compared(v) -> str:
                  + (f" (the same point of the script's {viewer.CYCLE}-round cycle)" if same else ""))
     spread = (f" (every report after the warm-up: {lo_hi[0] / 1024:.1f} to {lo_hi[1] / 1024:.1f} MB; first to last "
               f"{_pct(v.rss_growth_any)})" if lo_hi else "")
-    return (f"{where}: resident memory {_pct(v.rss_growth)}{spread}, live GL objects {_pct(v.gl_growth)}")
+    two = f"{where}: resident memory {_pct(v.rss_growth)}{spread}, live GL objects {_pct(v.gl_growth)}"
+    rss, gl = v.rss_trend, v.gl_trend
+    if rss is None or gl is None:
+        return f"too short for a line through {trend.MIN_BLOCKS} cycles of reports, so two reports compared: {two}"
+    return (f"growth by a line through the means of {rss.blocks} whole {viewer.CYCLE}-round cycles of reports "
+            f"(glintview/soak/trend.py): resident memory {_trend(rss, ' MB', 1 / 1024)}, live GL objects "
+            f"{_trend(gl)}; two reports compared, {two}")
+
+
+def _trend(t, unit: str = "", scale: float = 1.0) -> str:
+    """A fitted growth with its error and bound, and (with a unit) the line's slope."""
+    slope = f"; {t.slope_per_min * scale:+.3f}{unit} a minute" if unit else ""
+    return (f"{100 * t.growth:+.2f}% +- {100 * t.se:.2f}% over {t.span_s / 60:.1f} min "
+            f"(one-sided 95% bound {100 * t.upper:+.2f}%{slope})")
 
 
 def _machine(v) -> str:
@@ -323,28 +363,47 @@ def _machine(v) -> str:
             f"median), put {e:.2f} such frames in the run on their own, up to {v.slow_allowed} by chance (1%)")
 
 
+def cycle_means(v) -> list[str]:
+    """The points the memory line goes through (glintview/soak/trend.py): each whole cycle's mean."""
+    from glintview.soak import viewer
+
+    t = v.rss_trend
+    if t is None:
+        return []
+    per = viewer.CYCLE // viewer.REPORT_EVERY
+    means = [f"{x / 60:.1f} min {y / 1024:.1f} MB" for x, y in t.points]
+    return [f"The memory line's points (each whole {viewer.CYCLE}-round cycle of {per} reports after the warm-up: "
+            f"its mean time and mean resident memory): " + "; ".join(means) + f". The line starts at "
+            f"{t.start / 1024:.1f} MB and rises {t.slope_per_min / 1024:+.3f} MB a minute.", ""]
+
+
 def viewer_details(v) -> str:
     from glintview.soak import viewer
 
     lines = ["### Viewer: per minute of the run", "",
              "Resident memory (RSS) and live GL objects at the report closest to the end of each minute; "
+             "resident memory by mapping (the main heap; anonymous maps of 1 MiB or more: glibc's maps of large "
+             "blocks such as skies and images, Python's arenas, the software renderer's textures; mapped files), "
              "glibc's heaps (in use, and free but held) and Python's allocated blocks beside them "
              "(glintview/soak/live.py); the viewer's CPU time per frame over its last 1000 frames (the viewer "
              "thread's Python and UI work outside GL, in the thread's CPU time).", "",
-             "| minute | round | frame | resident memory (KiB) | live GL objects | glibc in use / free (KiB) | "
-             "Python blocks | CPU ms per frame, median | max | machine: probe samples over 4x (per 10,000) |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+             "| minute | round | frame | resident memory (KiB) | live GL objects | heap / large maps / files (KiB) | "
+             "glibc in use / free (KiB) | Python blocks | CPU ms per frame, median | max | machine: probe samples "
+             "over 4x (per 10,000) |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     last_s = 0.0
     for i, r in v.periods(60.0):
         d = v.details[i] if i < len(v.details) else {}
-        m, py = d.get("malloc_kb") or {}, d.get("python") or {}
+        m, py, maps = d.get("malloc_kb") or {}, d.get("python") or {}, d.get("mappings_kb") or {}
         busy = v.machine_busy(last_s, r[6])
         last_s = r[6]
-        lines.append(f"| {r[6] / 60:.1f} | {r[0]} | {r[1]} | {r[2]} | {r[3]} | {m.get('in_use', '?')} / "
+        lines.append(f"| {r[6] / 60:.1f} | {r[0]} | {r[1]} | {r[2]} | {r[3]} | {maps.get('heap', '?')} / "
+                     f"{maps.get('large', '?')} / {maps.get('files', '?')} | {m.get('in_use', '?')} / "
                      f"{m.get('free', '?')} | {py.get('blocks', '?')} | {_ms(r[4])} | {_ms(r[5])} | "
                      f"{'?' if busy is None else f'{1e4 * busy:.0f}'} |")
     lines += ["", "(The median and max columns are the viewer's own report, by the wall clock; the figures of the "
               "summary are the thread's CPU time, frame by frame.)", ""]
+    lines += cycle_means(v)
 
     def phases(fr):
         ph = v.phases.get(fr)
@@ -416,7 +475,7 @@ def reload_details(r) -> str:
              "| saves so far | resident memory (KiB) | live GL objects | glibc in use / free (KiB) | Python blocks |",
              "| --- | --- | --- | --- | --- |"]
     for (n, rss, gl), d in zip(r.resources, r.details or [{}] * len(r.resources)):
-        m, py = d.get("malloc_kb") or {}, d.get("python") or {}
+        m, py, maps = d.get("malloc_kb") or {}, d.get("python") or {}, d.get("mappings_kb") or {}
         lines.append(f"| {n} | {rss} | {gl} | {m.get('in_use', '?')} / {m.get('free', '?')} | {py.get('blocks', '?')} |")
     if r.mismatched or r.unlocated:
         lines += ["", "Saves with the wrong outcome or no file:line (first 10):", ""]

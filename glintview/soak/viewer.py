@@ -10,8 +10,11 @@ REPORT_EVERY rounds: resident memory, live GL objects, and its own CPU time
 per frame (the Python and UI work outside GL, over its last 1000 frames).
 
 Checked after the warm-up (every method on both sides, and the first fifth of the rounds, or of the
-time): resident memory and live GL objects grow under 1% from the first report after the
-warm-up to the last at the same point of the script's cycle (CYCLE rounds), and no frame's CPU time is over 10 times the median beyond the few that
+time): resident memory and live GL objects grow under 1% over the reports after the warm-up, by a
+line through the means of each whole cycle of the script's reports (CYCLE rounds), its one-sided 95%
+bound under 1% (glintview/soak/trend.py; a run too short for five cycles is judged by its first and
+last reports at the same point of the cycle, printed beside the line for every run), and no frame's
+CPU time is over 10 times the median beyond the few that
 the machine's own stalls make: a probe process (glintview/soak/noise.py) times fixed work in its
 thread time beside the viewer, and its rate of stalls long enough to lift a median frame over the
 line, times the frames' measured seconds, is the number expected from the machine alone; more
@@ -52,7 +55,9 @@ SLIDERS = ("material.density", "material.roughness")
 LIGHT_STOPS = 6  # with the scene's own light, 7 skies: within the 8 the cache keeps in memory and the GPU keeps
 # The script's cycle: its choices that change what the viewer shows come back to where they were every
 # CYCLE rounds (the light's stop every 2 * LIGHT_STOPS rounds, the A/B split every 2, the camera's moves
-# every 12, the presets every 4 and 10). Memory is compared between reports at the same point of it. The
+# every 12, the presets every 4 and 10). Memory is judged by a line through the means of whole cycles of
+# reports (each visits every state equally often: glintview/soak/trend.py), and two reports at the same
+# point of it are printed beside. The
 # reports (every REPORT_EVERY rounds) find the A/B split on at every other one, and resident memory then
 # read about 6 MB higher (300 against 294 MB, rounds 100 to 200 of `--rounds 1150` at commit 08b402e):
 # what holds it is not known (both sides share one set of render targets, glintview/viewer/compare.py),
@@ -154,6 +159,37 @@ class Result:
             return None
         return pair[1][column] / pair[0][column] - 1.0
 
+    def trend(self, column: int):
+        """The growth of a column over the reports after the warm-up by a line through the means of each
+        whole CYCLE of them (glintview/soak/trend.py), or None for a run too short for one."""
+        from glintview.soak import trend
+
+        w = [r for r in self._warm() if r[column] is not None]
+        return trend.fit([r[6] for r in w], [float(r[column]) for r in w], CYCLE // REPORT_EVERY)
+
+    @property
+    def rss_trend(self):
+        return self.trend(2)
+
+    @property
+    def gl_trend(self):
+        return self.trend(3)
+
+    def _flat(self, trend, growth) -> bool:
+        """Growth under 1%: by the fitted line's upper bound where the run is long enough for one, else
+        (a short run) by the compared reports."""
+        if trend is not None:
+            return trend.upper < 0.01
+        return growth is not None and growth < 0.01
+
+    @property
+    def memory_ok(self) -> bool:
+        return self._flat(self.rss_trend, self.rss_growth)
+
+    @property
+    def gl_ok(self) -> bool:
+        return self._flat(self.gl_trend, self.gl_growth)
+
     @property
     def rss_growth(self):
         """Resident memory from the first to the last compared report (``compared``)."""
@@ -237,8 +273,7 @@ class Result:
 
     @property
     def ok(self) -> bool:
-        return (self.rc == 0 and self.rss_growth is not None and self.rss_growth < 0.01
-                and self.gl_growth is not None and self.gl_growth < 0.01 and self.frames_ok)
+        return self.rc == 0 and self.memory_ok and self.gl_ok and self.frames_ok
 
     def machine_near(self, frame: int) -> dict | None:
         """The probe around a frame of ``phases``: its slowest fixed work within 10 ms of the frame, and the
@@ -483,6 +518,11 @@ def main(argv=None) -> int:
         print(f"machine: fixed work slowest {r.probe.worst_ratio:.1f}x its median ({r.probe.median:.3f} ms); "
               f"{r.slow_frames} frames over {SLOW:g}x the median, {r.machine_expected:.2f} expected from the "
               f"machine's stalls, {r.slow_allowed} allowed")
+    for name, t in (("memory", r.rss_trend), ("GL objects", r.gl_trend)):
+        if t is not None:  # the line the judgement rests on (glintview/soak/trend.py)
+            print(f"{name}: growth {100 * t.growth:+.2f}% +- {100 * t.se:.2f}% over {t.span_s / 60:.1f} min "
+                  f"through {t.blocks} cycle means (95% bound {100 * t.upper:+.2f}%); points "
+                  + ", ".join(f"({x:.0f} s, {y:.0f})" for x, y in t.points))
     print(f"{r.rounds} rounds in {r.seconds:.0f} s, exit {r.rc}; after round {r.warm_round}: memory "
           f"{r.rss_growth}, GL objects {r.gl_growth}, worst frame / median {r.worst_frame_ratio} (median {r.median_ms} ms "
           f"over {len(r.frame_ms)} frames; wall clock {r.worst_wall_ratio}, median {r.median_wall_ms}); ok {r.ok}")
