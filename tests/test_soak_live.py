@@ -46,16 +46,21 @@ def test_a_fresh_name_is_deleted_again(ctx):
 
 
 def test_resident_memory_by_mapping_adds_up_and_sees_a_large_block():
-    import numpy as np
+    import mmap
 
     before = live.mappings_kb()
     assert before is not None and all(v >= 0 for v in before.values())
     # the parts add up to the process's resident memory (read a moment apart: a few pages may differ)
     assert abs(sum(before.values()) - live.rss_kb()) < 1024
-    # an array of 16 MiB, touched (glibc maps a block that large on its own, private and anonymous), counts
+    # a private anonymous map of 16 MiB, every page touched (what glibc makes for a large block: an array
+    # alone could land in a heap's free memory, as glibc raises its threshold after large frees), counts
     # among the large maps and not in the heap or the files
-    block = np.ones(16 << 20, dtype=np.uint8)
-    after = live.mappings_kb()
-    assert after["large"] - before["large"] >= 16 * 1024 - 64
-    assert abs(after["heap"] - before["heap"]) < 1024 and abs(after["files"] - before["files"]) < 1024
-    del block
+    block = mmap.mmap(-1, 16 << 20, flags=mmap.MAP_PRIVATE | mmap.MAP_ANONYMOUS)
+    try:
+        for offset in range(0, 16 << 20, mmap.PAGESIZE):
+            block[offset] = 1
+        after = live.mappings_kb()
+        assert after["large"] - before["large"] >= 16 * 1024 - 64
+        assert abs(after["heap"] - before["heap"]) < 1024 and abs(after["files"] - before["files"]) < 1024
+    finally:
+        block.close()
