@@ -28,7 +28,8 @@ def libc() -> ctypes.CDLL | None:
 @functools.cache
 def function(name: str, restype, *argtypes):
     """The C library's ``name`` with these types, made once per signature (a pointer of its own: ``lib[name]``,
-    not the attribute ctypes shares between callers); None where the library or the call is missing."""
+    not the attribute ctypes shares between callers); None where the library or the call is missing. The
+    pointer is shared by every caller of that signature (threads too): never set its types again."""
     lib = libc()
     if lib is None:
         return None

@@ -22,16 +22,20 @@ def _garbage_after(calls) -> int:
             gc.enable()
 
 
-def test_the_reports_measures_leave_no_cycles():
+def test_the_reports_measures_leave_no_cycles(ctx):
     # The viewer freezes start-up's objects, after which a full collection comes rarely: a cycle made per
     # report stays. A CDLL opened per call left about 30 objects in cycles each (10,540 after 340 reports'
-    # worth, 2.4 MB), and a c_char_p cast to c_void_p two more; none now.
+    # worth, 2.4 MB), and a c_char_p cast to c_void_p two more; none now. Every measure a report takes
+    # (glintview/viewer/app.py _resources), the GL objects' scan in the session's context among them.
     def calls():
         for _ in range(20):
-            live.malloc_kb()
-            live.trim()
-            live.python_heap()
+            live.rss_kb()
+            live.gl_objects()
             live.rss_split_kb()
+            live.malloc_kb()
+            live.mappings_kb()
+            live.python_heap()
+            live.trim()
 
     assert _garbage_after(calls) == 0
 

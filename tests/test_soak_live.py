@@ -64,3 +64,41 @@ def test_resident_memory_by_mapping_adds_up_and_sees_a_large_block():
         assert abs(after["heap"] - before["heap"]) < 1024 and abs(after["files"] - before["files"]) < 1024
     finally:
         block.close()
+
+
+SMAPS = """\
+55d0c0000000-55d0c2000000 rw-p 00000000 00:00 0                          [heap]
+Size:              32768 kB
+Rss:                1000 kB
+7f0000000000-7f0000400000 rw-p 00000000 00:00 0 
+Size:               4096 kB
+Rss:                 300 kB
+VmFlags: rd wr mr mw me ac sd
+7f0000400000-7f0000410000 rw-p 00000000 00:00 0 
+Rss:                  20 kB
+7f0000500000-7f0000600000 r-xp 00000000 00:00 0 
+Rss:                 700 kB
+7f0000600000-7f0000800000 rw-p 00000000 00:00 0                          [anon:glintview arena]
+Rss:                  40 kB
+7f0001000000-7f0001100000 r-xp 00000000 08:01 1234                       /usr/lib/x86_64-linux-gnu/libLLVM-15.so.1
+Rss:                5000 kB
+7f0002000000-7f0002100000 rw-s 00000000 08:01 99                         /tmp/my folder/scratch file (deleted)
+Rss:                   6 kB
+7f0003000000-7f0003100000 rw-s 00000000 00:01 7                          /memfd:mesa (deleted)
+Rss:                   7 kB
+7f0004000000-7f0004100000 rw-s 00000000 00:05 8                          /SYSV00000000 (deleted)
+Rss:                   8 kB
+7f0005000000-7f0005100000 rw-p 00000000 08:01 42                         /home/user/a path with spaces.bin
+Rss:                   9 kB
+7ffd00000000-7ffd00800000 rw-p 00000000 00:00 0                          [stack]
+Rss:                 136 kB
+"""
+
+
+def test_each_mapping_is_sorted_by_what_it_is(tmp_path):
+    f = tmp_path / "smaps"
+    f.write_text(SMAPS)
+    # the heap; a 4 MiB anonymous map and a named 2 MiB one large; a 64 KiB one, executable code and the main
+    # stack small; a library and a file with spaces in its path files; deleted files, memfd and System V shared
+    assert live.mappings_kb(str(f)) == {"heap": 1000, "large": 340, "small": 20 + 700 + 136, "files": 5009,
+                                        "shared": 6 + 7 + 8}

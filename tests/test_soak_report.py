@@ -26,25 +26,26 @@ def test_the_report_names_its_command_and_date():
 
 
 def _viewer_run(rss_of):
-    # reports every REPORT_EVERY rounds to round 595, the warm-up to 120: 8 whole cycles after it
+    # reports every REPORT_EVERY rounds to round 600, the warm-up to 120: 8 whole cycles after it
     from glintview.soak import viewer
 
-    rows = [(r, 10 * r, rss_of(r), 94, 0.8, 5.0, float(r)) for r in range(5, 596, viewer.REPORT_EVERY)]
-    details = [{"mappings_kb": {"heap": 100, "large": 200, "small": 3, "files": 50},
+    rows = [(r, 10 * r, rss_of(r), 94, 0.8, 5.0, float(r)) for r in range(5, 601, viewer.REPORT_EVERY)]
+    details = [{"mappings_kb": {"heap": 100, "large": 200, "small": 3, "files": 50, "shared": 0},
                 "malloc_kb": {"in_use": 90, "free": 10}, "python": {"blocks": 7}} for _ in rows]
-    return viewer.Result(595, 600.0, 0, 120, rows=rows, details=details)
+    return viewer.Result(600, 600.0, 0, 120, rows=rows, details=details)
 
 
 def test_the_viewer_summary_gives_the_line_it_judges_by_and_two_reports_beside():
     v = _viewer_run(lambda r: 300_000 + (6_000 if r % 10 == 0 else 0))
     text = soak._compared(v)
-    assert text.startswith("growth by a line through the means of 8 whole 60-round cycles of reports")
-    assert "resident memory +0.00% +- 0.00% over 7.9 min (one-sided 95% bound +0.00%; +0.000 MB a minute)" in text
-    assert "two reports compared, from round 120 to round 540" in text
+    assert text.startswith("growth by a line through the means of whole 60-round cycles of reports")
+    assert ("resident memory +0.00% +- 0.00% over 7.9 min through 8 cycle means (one-sided 95% bound +0.00%; "
+            "residuals' lag-1 autocorrelation +0.00; +0.000 MB a minute)") in text
+    assert "two reports compared, from round 120 to round 600" in text
     details = soak.viewer_details(v)
-    assert "| 100 / 200 / 50 | 90 / 10 | 7 |" in details  # the memory by mapping, glibc's heaps, Python's
+    assert "| 100 / 200 / 3 / 50 / 0 | 90 / 10 | 7 |" in details  # the memory by mapping, glibc's heaps, Python's
     assert "The memory line's points (each whole 60-round cycle of 12 reports" in details
-    assert details.count(" MB; ") + details.count(" MB. ") >= 8  # every point listed
+    assert details.count(" MB; ") + details.count(" MB. ") == 8  # every point listed
 
 
 def test_a_short_viewer_run_says_it_was_judged_by_two_reports():
@@ -52,4 +53,6 @@ def test_a_short_viewer_run_says_it_was_judged_by_two_reports():
 
     rows = [(r, 10 * r, 300_000, 94, 0.8, 5.0, float(r)) for r in range(5, 101, viewer.REPORT_EVERY)]
     text = soak._compared(viewer.Result(100, 100.0, 0, 20, rows=rows))
-    assert text.startswith("too short for a line through 5 cycles of reports, so two reports compared: from round 20")
+    assert "resident memory no line (0 whole cycles, 5 needed), judged by the two reports" in text
+    assert "live GL objects no line (0 whole cycles, 5 needed)" in text
+    assert "two reports compared, from round 20 to round 100" in text

@@ -94,20 +94,28 @@ def test_memory_is_compared_at_the_same_point_of_the_cycle():
 
 
 def test_memory_is_judged_by_a_line_through_the_means_of_whole_cycles():
-    # the swing above (2% between reports, the A/B split on at every other one) over the 96 reports after the
-    # warm-up: 8 whole cycles, flat, met; the same with a leak of 2% over the run is not
+    # the swing above (2% between reports, the A/B split on at every other one) over the reports after the
+    # warm-up (round 120) to round 600: the whole cycles are rounds 121 to 180, ..., 541 to 600 (8, the warm-up's
+    # report at 120 closing a cycle of its own), flat, met; the same with a leak of 2% over the run is not
     def swing(r):
         return 300_000 + (6_000 if r % 10 == 0 else 0)
 
-    flat = viewer.Result(0, 0.0, 0, 120, rows=_rows(swing))
+    flat = viewer.Result(0, 0.0, 0, 120, rows=_rows(swing, last=600))
     t = flat.rss_trend
-    assert t is not None and t.blocks == 8 == len(t.points) and t.span_s == 595 - 120
+    assert t is not None and t.blocks == 8 == len(t.points) and t.span_s == 600 - 125
     assert t.growth == pytest.approx(0.0, abs=1e-9) and flat.memory_ok and flat.gl_ok
-    leak = viewer.Result(0, 0.0, 0, 120, rows=_rows(lambda r: swing(r) + 6_000 * (r - 120) / 475))
+    leak = viewer.Result(0, 0.0, 0, 120, rows=_rows(lambda r: swing(r) + 6_000 * (r - 120) / 480, last=600))
     assert leak.rss_trend.growth == pytest.approx(0.02, abs=0.002)
     assert not leak.memory_ok and leak.gl_ok and not leak.ok
     # the two reports the summary prints beside the line see the same leak
     assert leak.rss_growth > 0.01
+
+
+def test_a_cycle_missing_a_report_is_left_out_of_the_line():
+    # one report of the cycle of rounds 241 to 300 lost: 7 whole cycles, not 8 blocks shifted off the cycle
+    rows = [r for r in _rows(lambda r: 300_000 + (6_000 if r % 10 == 0 else 0), last=600) if r[0] != 250]
+    t = viewer.Result(0, 0.0, 0, 120, rows=rows).rss_trend
+    assert t.blocks == 7 and t.growth == pytest.approx(0.0, abs=1e-9)
 
 
 def test_a_short_run_is_judged_by_its_compared_reports():

@@ -327,7 +327,7 @@ def _ms(x) -> str:
 
 def _compared(v) -> str:
     """The viewer soak's memory and GL objects: the fitted growth they are judged by, and two reports."""
-    from glintview.soak import trend, viewer
+    from glintview.soak import viewer
 
     pair, lo_hi = v.compared(), v.rss_range
     if pair is None:
@@ -339,19 +339,29 @@ def _compared(v) -> str:
     spread = (f" (every report after the warm-up: {lo_hi[0] / 1024:.1f} to {lo_hi[1] / 1024:.1f} MB; first to last "
               f"{_pct(v.rss_growth_any)})" if lo_hi else "")
     two = f"{where}: resident memory {_pct(v.rss_growth)}{spread}, live GL objects {_pct(v.gl_growth)}"
-    rss, gl = v.rss_trend, v.gl_trend
-    if rss is None or gl is None:
-        return f"too short for a line through {trend.MIN_BLOCKS} cycles of reports, so two reports compared: {two}"
-    return (f"growth by a line through the means of {rss.blocks} whole {viewer.CYCLE}-round cycles of reports "
-            f"(glintview/soak/trend.py): resident memory {_trend(rss, ' MB', 1 / 1024)}, live GL objects "
-            f"{_trend(gl)}; two reports compared, {two}")
+    lines = [f"{name} {_trend(t, *unit) if t is not None else _no_line(v, column)}"
+             for name, t, column, unit in (("resident memory", v.rss_trend, 2, (" MB", 1 / 1024)),
+                                           ("live GL objects", v.gl_trend, 3, ()))]
+    return (f"growth by a line through the means of whole {viewer.CYCLE}-round cycles of reports "
+            f"(glintview/soak/trend.py): {', '.join(lines)}; two reports compared, {two}")
+
+
+def _no_line(v, column: int) -> str:
+    """Why a measure has no line (and is judged by the two reports instead)."""
+    from glintview.soak import trend
+
+    whole = v.whole_cycles(column)
+    if whole < trend.MIN_BLOCKS:
+        return f"no line ({whole} whole cycles, {trend.MIN_BLOCKS} needed), judged by the two reports"
+    return "no line (no spread in time, or a line starting at or below 0), judged by the two reports"
 
 
 def _trend(t, unit: str = "", scale: float = 1.0) -> str:
-    """A fitted growth with its error and bound, and (with a unit) the line's slope."""
+    """A fitted growth with its error, bound and the residuals' autocorrelation, and (with a unit) the slope."""
     slope = f"; {t.slope_per_min * scale:+.3f}{unit} a minute" if unit else ""
-    return (f"{100 * t.growth:+.2f}% +- {100 * t.se:.2f}% over {t.span_s / 60:.1f} min "
-            f"(one-sided 95% bound {100 * t.upper:+.2f}%{slope})")
+    return (f"{100 * t.growth:+.2f}% +- {100 * t.se:.2f}% over {t.span_s / 60:.1f} min through {t.blocks} cycle "
+            f"means (one-sided 95% bound {100 * t.upper:+.2f}%; residuals' lag-1 autocorrelation "
+            f"{t.autocorrelation:+.2f}{slope})")
 
 
 def _machine(v) -> str:
@@ -383,12 +393,13 @@ def viewer_details(v) -> str:
     lines = ["### Viewer: per minute of the run", "",
              "Resident memory (RSS) and live GL objects at the report closest to the end of each minute; "
              "resident memory by mapping (the main heap; anonymous maps of 1 MiB or more: glibc's maps of large "
-             "blocks such as skies and images, Python's arenas, the software renderer's textures; mapped files), "
+             "blocks such as skies and images, Python's arenas, threads' heaps and stacks, the software "
+             "renderer's textures; other anonymous maps; mapped files; shared memory: live.mappings_kb), "
              "glibc's heaps (in use, and free but held) and Python's allocated blocks beside them "
              "(glintview/soak/live.py); the viewer's CPU time per frame over its last 1000 frames (the viewer "
              "thread's Python and UI work outside GL, in the thread's CPU time).", "",
-             "| minute | round | frame | resident memory (KiB) | live GL objects | heap / large maps / files (KiB) | "
-             "glibc in use / free (KiB) | Python blocks | CPU ms per frame, median | max | machine: probe samples "
+             "| minute | round | frame | resident memory (KiB) | live GL objects | by mapping: heap / large / small "
+             "/ files / shared (KiB) | glibc in use / free (KiB) | Python blocks | CPU ms per frame, median | max | machine: probe samples "
              "over 4x (per 10,000) |",
              "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     last_s = 0.0
@@ -397,8 +408,8 @@ def viewer_details(v) -> str:
         m, py, maps = d.get("malloc_kb") or {}, d.get("python") or {}, d.get("mappings_kb") or {}
         busy = v.machine_busy(last_s, r[6])
         last_s = r[6]
-        lines.append(f"| {r[6] / 60:.1f} | {r[0]} | {r[1]} | {r[2]} | {r[3]} | {maps.get('heap', '?')} / "
-                     f"{maps.get('large', '?')} / {maps.get('files', '?')} | {m.get('in_use', '?')} / "
+        by_map = " / ".join(str(maps.get(k, "?")) for k in ("heap", "large", "small", "files", "shared"))
+        lines.append(f"| {r[6] / 60:.1f} | {r[0]} | {r[1]} | {r[2]} | {r[3]} | {by_map} | {m.get('in_use', '?')} / "
                      f"{m.get('free', '?')} | {py.get('blocks', '?')} | {_ms(r[4])} | {_ms(r[5])} | "
                      f"{'?' if busy is None else f'{1e4 * busy:.0f}'} |")
     lines += ["", "(The median and max columns are the viewer's own report, by the wall clock; the figures of the "
@@ -475,7 +486,7 @@ def reload_details(r) -> str:
              "| saves so far | resident memory (KiB) | live GL objects | glibc in use / free (KiB) | Python blocks |",
              "| --- | --- | --- | --- | --- |"]
     for (n, rss, gl), d in zip(r.resources, r.details or [{}] * len(r.resources)):
-        m, py, maps = d.get("malloc_kb") or {}, d.get("python") or {}, d.get("mappings_kb") or {}
+        m, py = d.get("malloc_kb") or {}, d.get("python") or {}
         lines.append(f"| {n} | {rss} | {gl} | {m.get('in_use', '?')} / {m.get('free', '?')} | {py.get('blocks', '?')} |")
     if r.mismatched or r.unlocated:
         lines += ["", "Saves with the wrong outcome or no file:line (first 10):", ""]

@@ -7,6 +7,7 @@ compare them after the first and the last cycle.
 from __future__ import annotations
 
 import ctypes
+import re
 
 from glintview import rawgl
 
@@ -121,8 +122,6 @@ _first_snapshot = None
 def malloc_kb() -> dict | None:
     """glibc's heap over all its arenas (malloc_info), in KiB: obtained from the system, free in its bins
     (held, not returned: fragmentation), in use (the difference), and in mmapped chunks; None elsewhere."""
-    import re
-
     from glintview.libc import function
 
     open_memstream = function("open_memstream", ctypes.c_void_p, ctypes.POINTER(ctypes.c_void_p),
@@ -164,35 +163,42 @@ def rss_split_kb() -> dict | None:
     return out
 
 
-def mappings_kb() -> dict | None:
-    """Resident memory by mapping (/proc/self/smaps), in KiB: the main heap (brk), anonymous maps of 1 MiB or
-    more (glibc's own maps of large blocks, Python's 1 MiB arenas, threads' heaps, the software renderer's
-    textures), other anonymous maps (stacks, JIT code, small maps) and mapped files; None without /proc.
+_MAPPING = re.compile(r"^[0-9a-f]+-[0-9a-f]+ \S{4} ")  # a mapping's first line in /proc/PID/smaps
+_SHARED = ("/memfd:", "/SYSV", "/dev/", "anon_inode:")
+
+
+def mappings_kb(smaps: str = "/proc/self/smaps") -> dict | None:
+    """Resident memory by mapping (``smaps``: this process's), in KiB; None without /proc.
+
+    - ``heap``: the main heap (brk);
+    - ``large``: anonymous maps of 1 MiB or more, not executable: glibc's maps of large blocks (skies,
+      images, arrays), Python's 1 MiB arenas, threads' heaps and stacks, the software renderer's textures;
+    - ``small``: other anonymous maps (the main stack, JIT code, small maps);
+    - ``files``: mapped files (libraries, the font);
+    - ``shared``: shared memory and devices (memfd, System V segments, deleted files, /dev, dma-bufs).
+
     Which of these grows says where a leak is (docs/reliability.md: the viewer soak's slope was in the
-    large maps: Python's arenas)."""
-    out = {"heap": 0, "large": 0, "small": 0, "files": 0}
+    large maps, where Python's arenas are)."""
+    out = {"heap": 0, "large": 0, "small": 0, "files": 0, "shared": 0}
     kind = None
     try:
-        with open("/proc/self/smaps", encoding="ascii", errors="replace") as f:
+        with open(smaps, encoding="ascii", errors="replace") as f:
             for line in f:
                 if line.startswith("Rss:"):
                     if kind is not None:
                         out[kind] += int(line.split()[1])
-                    continue
-                head = line.split(None, 5)
-                if len(head) >= 5 and "-" in head[0] and not head[0].endswith(":"):  # a mapping's first line
+                elif _MAPPING.match(line):
+                    head = line.split(None, 5)
                     path = head[5].strip() if len(head) > 5 else ""
                     lo, _, hi = head[0].partition("-")
-                    try:
-                        size = int(hi, 16) - int(lo, 16)
-                    except ValueError:
-                        kind = None
-                        continue
                     if path == "[heap]":
                         kind = "heap"
-                    elif path and not path.startswith("["):
+                    elif path.startswith(_SHARED) or path.endswith("(deleted)"):
+                        kind = "shared"
+                    elif path.startswith("/"):
                         kind = "files"
-                    elif not path and "x" not in head[1] and size >= 1 << 20:
+                    elif (not path or path.startswith("[anon:")) and "x" not in head[1] \
+                            and int(hi, 16) - int(lo, 16) >= 1 << 20:
                         kind = "large"
                     else:
                         kind = "small"

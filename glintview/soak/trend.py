@@ -12,12 +12,17 @@ What a leak does is grow the process with time. So each whole cycle of the
 script's reports (every state the script visits, each equally often) is
 averaged into one point, a least-squares line is fitted through those
 points against time, and the growth is the line's rise over the span of
-the reports, relative to where the line starts. The cycle means are close
-to independent (the swing comes and goes within a cycle), so the line's
-standard error is the textbook one from the residuals, with n - 2 degrees
-of freedom; ``upper`` is the one-sided 95% bound on the growth, and a run
-meets "growth under 1%" only when that bound is under it: a noisy or short
-run cannot pass by luck.
+the reports, relative to where the line starts. The line's standard error
+is the textbook one from the residuals, with n - 2 degrees of freedom, if
+the cycle means scatter independently about the line: the swing within a
+cycle cancels in its mean, but a slow drift (a heap's high-water mark, say)
+would make neighbouring means alike and that error too small. So the
+residuals' lag-1 autocorrelation r is measured, and where it is positive
+the error is widened by sqrt((1 + r) / (1 - r)), the factor an AR(1) drift
+puts on it. ``upper`` is the one-sided 95% bound on the growth; a run
+meets "growth under 1%" only when that bound is under 1%, so a run whose
+true growth is 1% passes at most about 5% of the time, and a short or noisy
+run, whose bound is wide, does not pass on a low estimate alone.
 """
 
 from __future__ import annotations
@@ -39,12 +44,14 @@ class Trend:
     span_s: float  # from the first report used to the last
     start: float  # the line's value at the span's start (the values' unit)
     slope_per_min: float  # the line's slope, in the values' unit per minute
+    autocorrelation: float = 0.0  # the residuals' lag-1 autocorrelation (the error widened where positive)
     points: tuple[tuple[float, float], ...] = ()  # (mean time, mean value) of each block: what the line went through
 
 
 def t_quantile(p: float, df: int) -> float:
     """Student's t quantile by the Cornish-Fisher expansion about the normal one (Abramowitz and Stegun
-    26.7.5, five terms): within 1e-3 of the tables from 3 degrees of freedom on (tests/test_soak_trend.py)."""
+    26.7.5, five terms): at 0.95, 1.1e-3 under the exact value at 3 degrees of freedom, under 1e-5 from 8 on
+    (tests/test_soak_trend.py, against scipy)."""
     if df < 1:
         raise ValueError(f"degrees of freedom must be at least 1, got {df}")
     z = NormalDist().inv_cdf(p)
@@ -55,26 +62,44 @@ def t_quantile(p: float, df: int) -> float:
     return z + sum(gi / df ** (i + 1) for i, gi in enumerate(g))
 
 
-def fit(times: list[float], values: list[float], per_block: int) -> Trend | None:
-    """The line through the means of each whole block of ``per_block`` consecutive reports (a last,
-    incomplete block left out) against their mean times; None with fewer than MIN_BLOCKS blocks."""
-    n = len(times) // per_block
-    if n < MIN_BLOCKS or len(values) != len(times):
+MAX_AUTOCORRELATION = 0.9  # the widening's cap (a factor of 4.4): r from a few points is itself uncertain
+
+
+def fit(times: list[float], values: list[float], per_block: int, labels: list | None = None) -> Trend | None:
+    """The line through the means of each whole block of ``per_block`` reports against their mean times.
+    ``labels``: each report's block (consecutive reports with one label; the caller's cycle number), a block
+    with fewer or more reports left out; by default consecutive runs of ``per_block``. None with fewer than
+    MIN_BLOCKS blocks, or no spread in time, or a line that starts at or below 0."""
+    if len(values) != len(times):
+        raise ValueError(f"{len(times)} times but {len(values)} values")
+    if labels is None:
+        labels = [i // per_block for i in range(len(times))]
+    groups: dict = {}
+    for t, v, label in zip(times, values, labels):
+        groups.setdefault(label, []).append((t, v))
+    blocks = [g for g in groups.values() if len(g) == per_block]
+    n = len(blocks)
+    if n < MIN_BLOCKS:
         return None
-    xs = [sum(times[i * per_block:(i + 1) * per_block]) / per_block for i in range(n)]
-    ys = [sum(values[i * per_block:(i + 1) * per_block]) / per_block for i in range(n)]
+    xs = [sum(t for t, _ in g) / per_block for g in blocks]
+    ys = [sum(v for _, v in g) / per_block for g in blocks]
     mx, my = sum(xs) / n, sum(ys) / n
     sxx = sum((x - mx) ** 2 for x in xs)
     if sxx <= 0:
         return None
     slope = sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sxx
-    residual = sum((y - my - slope * (x - mx)) ** 2 for x, y in zip(xs, ys))
+    e = [y - my - slope * (x - mx) for x, y in zip(xs, ys)]
+    residual = sum(r * r for r in e)
     slope_se = math.sqrt(residual / (n - 2) / sxx)
-    t0, t1 = times[0], times[n * per_block - 1]
+    rho = sum(a * b for a, b in zip(e, e[1:])) / residual if residual > 0 else 0.0
+    if rho > 0:
+        rho = min(rho, MAX_AUTOCORRELATION)
+        slope_se *= math.sqrt((1 + rho) / (1 - rho))
+    t0, t1 = blocks[0][0][0], blocks[-1][-1][0]
     start = my + slope * (t0 - mx)
     if start <= 0:
         return None
     span = t1 - t0
     growth, se = slope * span / start, slope_se * span / start
-    return Trend(growth, se, growth + t_quantile(CONFIDENCE, n - 2) * se, n, span, start, slope * 60.0,
+    return Trend(growth, se, growth + t_quantile(CONFIDENCE, n - 2) * se, n, span, start, slope * 60.0, rho,
                  tuple(zip(xs, ys)))

@@ -10,16 +10,15 @@ REPORT_EVERY rounds: resident memory, live GL objects, and its own CPU time
 per frame (the Python and UI work outside GL, over its last 1000 frames).
 
 Checked after the warm-up (every method on both sides, and the first fifth of the rounds, or of the
-time): resident memory and live GL objects grow under 1% over the reports after the warm-up, by a
-line through the means of each whole cycle of the script's reports (CYCLE rounds), its one-sided 95%
-bound under 1% (glintview/soak/trend.py; a run too short for five cycles is judged by its first and
-last reports at the same point of the cycle, printed beside the line for every run), and no frame's
-CPU time is over 10 times the median beyond the few that
-the machine's own stalls make: a probe process (glintview/soak/noise.py) times fixed work in its
-thread time beside the viewer, and its rate of stalls long enough to lift a median frame over the
-line, times the frames' measured seconds, is the number expected from the machine alone; more
-frames over the line than a Poisson count at that mean reaches 1% of the time fail the run (with no
-stall seen, one frame over the line fails it).
+time): resident memory and live GL objects grow under 1% over the reports after the warm-up, by a line
+through the means of each whole cycle of the script's reports (CYCLE rounds), its one-sided 95% bound
+under 1% (glintview/soak/trend.py; a run too short for five whole cycles is judged by its first and
+last reports at the same point of the cycle, which are printed beside the line for every run); and no
+frame's CPU time is over 10 times the median beyond the few that the machine's own stalls make: a
+probe process (glintview/soak/noise.py) times fixed work in its thread time beside the viewer, and its
+rate of stalls long enough to lift a median frame over the line, times the frames' measured seconds,
+is the number expected from the machine alone; more frames over the line than a Poisson count at that
+mean reaches 1% of the time fail the run (with no stall seen, one frame over the line fails it).
 
 A run by time (``minutes``; ``make soak``: 20) plans more rounds than it
 can do and closes the viewer by SIGTERM when the time is up (the viewer
@@ -57,12 +56,12 @@ LIGHT_STOPS = 6  # with the scene's own light, 7 skies: within the 8 the cache k
 # CYCLE rounds (the light's stop every 2 * LIGHT_STOPS rounds, the A/B split every 2, the camera's moves
 # every 12, the presets every 4 and 10). Memory is judged by a line through the means of whole cycles of
 # reports (each visits every state equally often: glintview/soak/trend.py), and two reports at the same
-# point of it are printed beside. The
-# reports (every REPORT_EVERY rounds) find the A/B split on at every other one, and resident memory then
-# read about 6 MB higher (300 against 294 MB, rounds 100 to 200 of `--rounds 1150` at commit 08b402e):
-# what holds it is not known (both sides share one set of render targets, glintview/viewer/compare.py),
-# but first and last reports in different states measured that swing, not growth. Left out: the method
-# in turn (every program is made in the warm-up) and the sliders' positions (values, no memory).
+# point of it are printed beside. The reports (every REPORT_EVERY rounds) find the A/B split on at every
+# other one, and resident memory then read about 6 MB higher (300 against 294 MB, rounds 100 to 200 of
+# `--rounds 1150` at commit 08b402e): what holds it is not known (both sides share one set of render
+# targets, glintview/viewer/compare.py), but first and last reports in different states measured that
+# swing, not growth. Left out: the method in turn (every program is made in the warm-up) and the
+# sliders' positions (values, no memory).
 CYCLE = math.lcm(2 * LIGHT_STOPS, 2, 12, 4, 10)
 
 
@@ -164,8 +163,20 @@ class Result:
         whole CYCLE of them (glintview/soak/trend.py), or None for a run too short for one."""
         from glintview.soak import trend
 
-        w = [r for r in self._warm() if r[column] is not None]
-        return trend.fit([r[6] for r in w], [float(r[column]) for r in w], CYCLE // REPORT_EVERY)
+        w, labels = self._cycle_rows(column)
+        return trend.fit([r[6] for r in w], [float(r[column]) for r in w], CYCLE // REPORT_EVERY, labels=labels)
+
+    def _cycle_rows(self, column: int):
+        """The reports after the warm-up with a value in ``column``, on the report stride, and each one's cycle
+        by its round (rounds CYCLE * k + 1 to CYCLE * (k + 1)): a cycle missing a report, or the warm-up's
+        part of one, is no block (trend.fit keeps those of CYCLE // REPORT_EVERY reports)."""
+        w = [r for r in self._warm() if r[column] is not None and r[0] % REPORT_EVERY == 0]
+        return w, [(r[0] - 1) // CYCLE for r in w]
+
+    def whole_cycles(self, column: int) -> int:
+        """The cycles after the warm-up with every report's value in ``column``: the line's points."""
+        _, labels = self._cycle_rows(column)
+        return sum(1 for k in set(labels) if labels.count(k) == CYCLE // REPORT_EVERY)
 
     @property
     def rss_trend(self):
