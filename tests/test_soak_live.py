@@ -102,3 +102,14 @@ def test_each_mapping_is_sorted_by_what_it_is(tmp_path):
     # stack small; a library and a file with spaces in its path files; deleted files, memfd and System V shared
     assert live.mappings_kb(str(f)) == {"heap": 1000, "large": 340, "small": 20 + 700 + 136, "files": 5009,
                                         "shared": 6 + 7 + 8}
+
+
+def test_the_heap_is_trimmed_when_due_and_after_a_rebuild():
+    done = []
+    t = live.Trimmer(30.0, now=100.0, trim=lambda: done.append(1))
+    assert not t(110.0) and not t(129.9)  # not yet due
+    assert t(130.0) and t.count == 1  # due 30 s after the last
+    assert not t(150.0)
+    assert t(151.0, force=True) and t.count == 2  # a rebuild: at once, and the period starts again
+    assert not t(180.0) and t(181.0)
+    assert len(done) == 3 == t.count

@@ -215,6 +215,24 @@ def trim() -> bool:
     return bool(malloc_trim(0)) if malloc_trim is not None else False
 
 
+class Trimmer:
+    """``trim`` (malloc_trim(0)) when asked to (after a rebuild), and at most every ``every_s`` seconds
+    otherwise: a long session's arrays, coming and going, leave free memory in glibc's main heap that it
+    holds on to (docs/reliability.md, the viewer soak). ``count``: the trims so far."""
+
+    def __init__(self, every_s: float, now: float, trim=trim):
+        self.every_s, self.last, self._trim, self.count = every_s, now, trim, 0
+
+    def __call__(self, now: float, force: bool = False) -> bool:
+        """Trim if forced or due at ``now`` (a monotonic clock's seconds); True if it did."""
+        if not force and now - self.last < self.every_s:
+            return False
+        self.last = now
+        self.count += 1
+        self._trim()
+        return True
+
+
 M_MMAP_THRESHOLD = -3
 
 

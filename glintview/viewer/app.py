@@ -165,6 +165,8 @@ class Viewer:
         self.stood_in = False  # the image on screen drew another sun's sky while the light was dragged
         self._key = None
         self._calm = 0
+        # glibc's free heap memory given back (glintview/soak/live.py), unless the soaks measure without it
+        self.trimmer = None if _plain_heap() else _trimmer()
         self._viewport_px = (1, 1)
         self.view_rect = (0, 0, 1, 1)
         self.render_count = 0  # scene renders so far (new timer samples)
@@ -327,11 +329,13 @@ class Viewer:
                 continue  # nothing happened: the picture on screen is still right
             seen = news
             t0, q0, m0 = time.perf_counter(), time.thread_time(), time.monotonic()
-            if reloaded:
+            if self.trimmer is not None:
                 # a rebuild frees the old programs' compiler and JIT memory in small pieces that glibc
-                # keeps in its arenas; give them back (measured in docs/reliability.md: hot reload)
-                if not _plain_heap():
-                    _trim_heap()
+                # keeps in its arenas, and a long session's arrays, coming and going, leave free memory
+                # in the main heap that glibc holds on to: given back after a rebuild and every
+                # TRIM_EVERY_S (docs/reliability.md: hot reload, and the viewer soak's slope)
+                self.trimmer(m0, force=reloaded)
+            if reloaded:
                 for t in self.timers.values():
                     t.discard()  # the first frame after a compile is unreliable on any timer (docs/platform.md)
             else:
@@ -755,7 +759,8 @@ class Viewer:
             # long run does not hold all of them: the soaks join the reports' shares)
             "script_log": self._take(self.runner.log) if self.runner else [],
             "script_edits": self._take(self.runner.edits) if self.runner else [],
-            "resources": {**_resources(), "held": self._held()},
+            "resources": {**_resources(), "held": self._held(),
+                          "heap_trims": self.trimmer.count if self.trimmer is not None else 0},
         }
         atomic_write_bytes(path, json.dumps(data, indent=1, default=str).encode("utf-8"))
 
@@ -775,21 +780,27 @@ class Viewer:
 
 
 PLAIN_HEAP = "GLINTVIEW_VIEWER_PLAIN_HEAP"
+# The viewer gives glibc's free heap memory back this often (malloc_trim(0), in the frame's poll phase):
+# in a 20-minute soak at commit f4b1708 glibc's free-but-held memory in the main heap rose from 9.9 to
+# 20.6 MB while the live data (glibc's memory in use plus the blocks it maps on its own) stayed at 270.7 MB
+# +- 0.1: the whole rise of resident memory (+0.135 MB a minute). A trim of 29 MB free took 3.3 ms, the next
+# ones 0.2 to 0.3 ms (a test heap of 4000 arrays of 1 to 100 KB, 600 freed).
+TRIM_EVERY_S = 30.0
 
 
 def _plain_heap() -> bool:
     """``GLINTVIEW_VIEWER_PLAIN_HEAP=1``: none of the heap settings below (gc.freeze, malloc_trim after a
-    rebuild, large allocations mapped on their own), so that the soaks can measure what they do
+    rebuild and every TRIM_EVERY_S, large allocations mapped on their own), so that the soaks can measure what they do
     (``python -m glintview.soak.viewer --plain-heap``; docs/reliability.md)."""
     import os
 
     return os.environ.get(PLAIN_HEAP, "") not in ("", "0")
 
 
-def _trim_heap() -> None:
+def _trimmer():
     from glintview.soak import live
 
-    live.trim()
+    return live.Trimmer(TRIM_EVERY_S, time.monotonic())
 
 
 def _tune_heap() -> None:
