@@ -113,3 +113,6 @@ def test_the_heap_is_trimmed_when_due_and_after_a_rebuild():
     assert t(151.0, force=True) and t.count == 2  # a rebuild: at once, and the period starts again
     assert not t(180.0) and t(181.0)
     assert len(done) == 3 == t.count
+    # their cost, in the thread's time: each a few microseconds of list append here
+    summary = t.summary()
+    assert summary["count"] == 3 and 0 <= summary["max_ms"] <= summary["ms"] < 50

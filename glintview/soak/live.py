@@ -218,19 +218,30 @@ def trim() -> bool:
 class Trimmer:
     """``trim`` (malloc_trim(0)) when asked to (after a rebuild), and at most every ``every_s`` seconds
     otherwise: a long session's arrays, coming and going, leave free memory in glibc's main heap that it
-    holds on to (docs/reliability.md, the viewer soak). ``count``: the trims so far."""
+    holds on to (docs/reliability.md, the viewer soak). ``count``: the trims so far; ``ms``, ``max_ms``:
+    the thread time they took in all and the longest (a trim runs inside a frame)."""
 
     def __init__(self, every_s: float, now: float, trim=trim):
-        self.every_s, self.last, self._trim, self.count = every_s, now, trim, 0
+        self.every_s, self.last, self._trim = every_s, now, trim
+        self.count, self.ms, self.max_ms = 0, 0.0, 0.0
 
     def __call__(self, now: float, force: bool = False) -> bool:
         """Trim if forced or due at ``now`` (a monotonic clock's seconds); True if it did."""
+        import time
+
         if not force and now - self.last < self.every_s:
             return False
         self.last = now
-        self.count += 1
+        q = time.thread_time()
         self._trim()
+        ms = (time.thread_time() - q) * 1e3
+        self.count += 1
+        self.ms += ms
+        self.max_ms = max(self.max_ms, ms)
         return True
+
+    def summary(self) -> dict:
+        return {"count": self.count, "ms": round(self.ms, 3), "max_ms": round(self.max_ms, 3)}
 
 
 M_MMAP_THRESHOLD = -3

@@ -524,6 +524,10 @@ def main(argv=None) -> int:
         print("slow frame by the wall clock", w)
     print("the panel's costliest parts after the warm-up (mean ms per frame drawn, slowest ms, frames):",
           "; ".join(f"{name} {mean:.3f}, {top:.2f}, {n}" for name, mean, top, n in r.costliest_parts()))
+    trims = (r.details[-1] if r.details else {}).get("heap_trims")
+    if trims:  # glibc's free memory given back every TRIM_EVERY_S (glintview/viewer/app.py), and its cost
+        print(f"heap trims: {trims['count']}, {trims['ms']:.1f} ms of thread time in all, the longest "
+              f"{trims['max_ms']:.2f} ms")
     print("gc", r.gc, "share of frames over 10x the median wall time with a collection in them", r.gc_in_slow)
     if r.probe is not None:
         print(f"machine: fixed work slowest {r.probe.worst_ratio:.1f}x its median ({r.probe.median:.3f} ms); "

@@ -760,7 +760,7 @@ class Viewer:
             "script_log": self._take(self.runner.log) if self.runner else [],
             "script_edits": self._take(self.runner.edits) if self.runner else [],
             "resources": {**_resources(), "held": self._held(),
-                          "heap_trims": self.trimmer.count if self.trimmer is not None else 0},
+                          "heap_trims": self.trimmer.summary() if self.trimmer is not None else None},
         }
         atomic_write_bytes(path, json.dumps(data, indent=1, default=str).encode("utf-8"))
 
