@@ -1,13 +1,14 @@
 """The C library through ctypes, opened once for the process.
 
 Each ``ctypes.CDLL`` made is a reference cycle (the library object and the
-function-pointer class it makes for itself), which only a full collection
-frees; the viewer freezes start-up's objects (glintview/viewer/app.py), after
-which a full collection comes rarely, so a CDLL made per call stays. The viewer
-soak's report made one per report (glibc's heap statistics) and the viewer one
-per hot-reload rebuild (malloc_trim): 340 reports' worth grew a process by
-2.4 MB that no collection ran to free, the slope its resident memory showed
-(docs/reliability.md, the findings; tests/test_libc.py).
+function-pointer class it makes for itself), which only a collection frees.
+The viewer soak's report made one per report (glibc's heap statistics) and
+the viewer one per hot-reload rebuild (malloc_trim). Young collections free
+such a cycle when it dies young, so in the viewer it cost little; with the
+collector off, 340 reports' worth left 10,540 objects in cycles (2.4 MB).
+It was suspected of the viewer soak's slope in memory and was not its cause
+(docs/reliability.md, the findings; tests/test_libc.py); one library object
+is simply the right way.
 """
 
 from __future__ import annotations

@@ -23,9 +23,9 @@ def _garbage_after(calls) -> int:
 
 
 def test_the_reports_measures_leave_no_cycles(ctx):
-    # The viewer freezes start-up's objects, after which a full collection comes rarely: a cycle made per
-    # report stays. A CDLL opened per call left about 30 objects in cycles each (10,540 after 340 reports'
-    # worth, 2.4 MB), and a c_char_p cast to c_void_p two more; none now. Every measure a report takes
+    # A CDLL opened per call left about 30 objects in cycles each (10,540 after 340 reports' worth with the
+    # collector off, 2.4 MB), and a c_char_p cast to c_void_p two more; none now. Young collections free
+    # most such cycles in the viewer, but a measure should not need them. Every measure a report takes
     # (glintview/viewer/app.py _resources), the GL objects' scan in the session's context among them.
     def calls():
         for _ in range(20):

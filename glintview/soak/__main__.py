@@ -139,23 +139,23 @@ FINDINGS = [
     "first-to-last figure and the range of every report beside.",
     "**The slope in memory was free memory glibc held, not live data.** Every viewer soak's resident memory "
     "rose by 0.10 to 0.16 MB a minute after the warm-up (a least-squares line through the per-minute tables "
-    "of the reports at commits d684feb, 9cdf064 and c126f4b). Two causes were found. First, each report "
-    "opened the C library anew through ctypes for glibc's heap statistics, as each hot-reload rebuild did "
-    "for malloc_trim: a CDLL is a reference cycle, and with start-up's objects frozen (gc.freeze) a full "
-    "collection waits until more than a quarter as many objects as the last one left (257,236 in the soak, "
-    "so some 64,000) have aged into the oldest generation, so none ran. `python -c \"import gc; from "
-    "glintview.soak import live; gc.collect(); gc.freeze(); gc.disable(); a = live.rss_kb(); "
-    "[live.malloc_kb() for _ in range(340)]; print(live.rss_kb() - a, gc.collect())\"` (340 calls, a "
-    "20-minute run's reports) printed 2496 KiB and 10,540 objects in cycles at 69a07ee, and 148 KiB (the "
-    "first call's imports) and 0 once the library was opened once (glintview/libc.py; tests/test_libc.py). "
-    "That was not the slope: `make soak` at commit f4b1708, with it fixed, still rose 0.135 MB a minute. "
-    "Second, in that run's per-minute table (memory by mapping, live.mappings_kb) the main heap held 110.6 MB "
-    "and the mapped files 111.7 MB throughout, and the anonymous maps of 1 MiB or more rose by as much as "
-    "glibc's memory in use fell (their sum 264.2 to 264.5 MB in every row): live data moved between the "
-    "heap and blocks mapped on their own, and the heap kept what was freed in it (its free memory 15.0 MB "
-    "at the first report after the warm-up, 18.9 MB at the last). The rise of resident memory between the "
-    "two, +4.0 MB, is that free memory. The viewer now gives it back every 30 s (malloc_trim(0), "
-    "glintview/viewer/app.py TRIM_EVERY_S; each report counts the trims; tests/test_soak_live.py).",
+    "of the reports at commits d684feb, 9cdf064 and c126f4b). `make soak` at commit f4b1708 (with the "
+    "report's memory by mapping, live.mappings_kb) still rose 0.135 MB a minute, and its per-minute table "
+    "says where: from minute 3 on the main heap held 110.6 MB and the mapped files 111.7 MB; glibc's memory "
+    "in use plus its free memory (over all its arenas) was 114.6 MB in every row from round 235 on, so its "
+    "arenas never grew; and resident memory less glibc's free memory was 373.6 to 373.7 MB in every row "
+    "after the warm-up (round 310), drifting 0.011 MB a minute, under a tenth of the slope. What rose was "
+    "the free memory glibc kept (it swung from 10.6 to 20.1 MB between reports, as live data moved between "
+    "the heap and blocks mapped on their own). The viewer now gives it back every 30 s and after a rebuild "
+    "(malloc_trim(0), glintview/viewer/app.py TRIM_EVERY_S; tests/test_soak_live.py), on the idle path "
+    "too; the viewer's row above gives the trims and their cost. Suspected first and fixed on the way: each "
+    "report opened the C library anew through ctypes, as each rebuild did for malloc_trim, and a CDLL is a "
+    "reference cycle; the library is now opened once (glintview/libc.py; tests/test_libc.py). That was "
+    "not the slope: young collections free such a cycle when it dies young, and only with the collector "
+    "off does it stay (340 reports' worth: 10,540 objects in cycles and 2496 KiB with gc.disable(), as "
+    "measured at 69a07ee by `python -c \"import gc; from glintview.soak import live; gc.collect(); "
+    "gc.freeze(); gc.disable(); a = live.rss_kb(); [live.malloc_kb() for _ in range(340)]; "
+    "print(live.rss_kb() - a, gc.collect())\"`, which prints 148 KiB and 0 now).",
     "**Memory is judged by a line through cycle means.** A report's resident memory depends on what is "
     "alive when it is taken (skies, images, render targets in blocks of megabytes; the A/B split's "
     "6 MB): over the run at 16c4e07 the reports after the warm-up spanned 384.8 to 397.0 MB, 3% of the "
@@ -293,7 +293,7 @@ def main(argv=None) -> int:
                f"{v.rounds} scripted rounds ({v.seconds / 60:.1f} minutes)")
         rows.append(("viewer", f"{how} of slider moves and drags, method switches, A/B toggles, camera moves and "
                      f"preset saves and loads, one a frame, snow scene (under its sky)",
-                     f"exit {v.rc}; after round {v.warm_round}: {_compared(v)}; "
+                     f"exit {v.rc}; after round {v.warm_round}: {_compared(v)}; {_trims(v)}"
                      f"slowest frame {_x(w)} the median CPU time of the viewer's thread ({_ms(v.median_ms)} ms), "
                      f"{v.slow_frames} of {len(v.frame_ms)} frames over {viewer.SLOW:g}x; {_machine(v)}",
                      f"memory and GL objects growing under 1% (the fitted line's 95% bound), no frame over {viewer.SLOW:g}x the median CPU time beyond "
@@ -350,6 +350,15 @@ def _compared(v) -> str:
                                            ("live GL objects", v.gl_trend, 3, ()))]
     return (f"growth by a line through the means of whole {viewer.CYCLE}-round cycles of reports "
             f"(glintview/soak/trend.py): {', '.join(lines)}; two reports compared, {two}")
+
+
+def _trims(v) -> str:
+    """glibc's free memory given back (glintview/viewer/app.py TRIM_EVERY_S): how often, at what cost."""
+    t = (v.details[-1] if v.details else {}).get("heap_trims")
+    if not t:
+        return ""
+    return (f"the heap trimmed {t['count']} times ({t['ms']:.1f} ms of the viewer thread's time in all, the "
+            f"longest {t['max_ms']:.2f} ms); ")
 
 
 def _no_line(v, column: int) -> str:

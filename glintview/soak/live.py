@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import ctypes
 import re
+import time
 
 from glintview import rawgl
 
@@ -177,8 +178,8 @@ def mappings_kb(smaps: str = "/proc/self/smaps") -> dict | None:
     - ``files``: mapped files (libraries, the font);
     - ``shared``: shared memory and devices (memfd, System V segments, deleted files, /dev, dma-bufs).
 
-    Which of these grows says where a leak is (docs/reliability.md: the viewer soak's slope was in the
-    large maps, where Python's arenas are)."""
+    Which of these grows says where a leak is (docs/reliability.md: with glibc's heap statistics beside
+    them, the viewer soak's slope was free memory glibc kept, not live data)."""
     out = {"heap": 0, "large": 0, "small": 0, "files": 0, "shared": 0}
     kind = None
     try:
@@ -227,8 +228,6 @@ class Trimmer:
 
     def __call__(self, now: float, force: bool = False) -> bool:
         """Trim if forced or due at ``now`` (a monotonic clock's seconds); True if it did."""
-        import time
-
         if not force and now - self.last < self.every_s:
             return False
         self.last = now

@@ -326,6 +326,8 @@ class Viewer:
             news = (self.backend.events, self.reloader.news)
             if idle and not reloaded and news == seen:
                 self.clock.pause()
+                if self.trimmer is not None:
+                    self.trimmer(time.monotonic())  # at rest, not on the next interaction's first frame
                 continue  # nothing happened: the picture on screen is still right
             seen = news
             t0, q0, m0 = time.perf_counter(), time.thread_time(), time.monotonic()
@@ -780,11 +782,12 @@ class Viewer:
 
 
 PLAIN_HEAP = "GLINTVIEW_VIEWER_PLAIN_HEAP"
-# The viewer gives glibc's free heap memory back this often (malloc_trim(0), in the frame's poll phase):
-# in a 20-minute soak at commit f4b1708 glibc's free-but-held memory in the main heap rose from 9.9 to
-# 20.6 MB while the live data (glibc's memory in use plus the blocks it maps on its own) stayed at 270.7 MB
-# +- 0.1: the whole rise of resident memory (+0.135 MB a minute). A trim of 29 MB free took 3.3 ms, the next
-# ones 0.2 to 0.3 ms (a test heap of 4000 arrays of 1 to 100 KB, 600 freed).
+# The viewer gives glibc's free heap memory back this often (malloc_trim(0), in the frame's poll phase,
+# and on the idle path): in a 20-minute soak at commit f4b1708 resident memory rose 0.135 MB a minute
+# while resident memory less glibc's free memory stayed at 373.6 to 373.7 MB: the rise was the free
+# memory glibc kept (docs/reliability.md, the findings). A trim of 29 MB free took 3.3 ms, the next ones
+# 0.2 to 0.3 ms (a test heap of 4000 arrays of 1 to 100 KB, 600 freed); in the viewer soak (300 rounds)
+# 7 trims took 2.2 ms in all, the longest 0.41 ms.
 TRIM_EVERY_S = 30.0
 
 
