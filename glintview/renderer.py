@@ -209,8 +209,8 @@ class Renderer:
 
         ``stand_in``: a slider or the camera is being dragged. A sky is made for each sun direction (0.15
         to 0.2 s of prefiltering on llvmpipe's machine, several frames), so while the light is dragged under
-        it the sky on the GPU whose sun is nearest stands in for one not made yet (in the A/B split, a
-        side's own last sky rather than the other side's), and ``self.stood_in`` says so: the viewer draws
+        it the sky on the GPU whose sun is nearest stands in for one not made yet (in the A/B split too:
+        each side's sky is filed by its sun), and ``self.stood_in`` says so: the viewer draws
         again with the right sky when the drag ends, as it refines a coarse image. ``self.made_ms`` adds up
         the time spent making environments, which is not the cost of drawing the frame."""
         import os

@@ -31,7 +31,6 @@ def test_the_reports_measures_leave_no_cycles(ctx):
         for _ in range(20):
             live.rss_kb()
             live.gl_objects()
-            live.rss_split_kb()
             live.malloc_kb()
             live.mappings_kb()
             live.python_heap()

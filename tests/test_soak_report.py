@@ -56,3 +56,13 @@ def test_a_short_viewer_run_says_it_was_judged_by_two_reports():
     assert "resident memory no line (0 whole cycles, 5 needed), judged by the two reports" in text
     assert "live GL objects no line (0 whole cycles, 5 needed)" in text
     assert "two reports compared, from round 20 to round 100" in text
+
+
+def test_the_viewer_row_gives_the_heap_trims_of_the_last_report():
+    from glintview.soak import viewer
+
+    v = _viewer_run(lambda r: 300_000)
+    assert viewer.trims_text(v) == ""  # a viewer that did not trim (GLINTVIEW_VIEWER_PLAIN_HEAP)
+    v.details[-1]["heap_trims"] = {"count": 39, "ms": 36.04, "max_ms": 1.894}
+    assert viewer.trims_text(v) == ("the heap trimmed 39 times (36.0 ms of the viewer thread's time in all, the "
+                                    "longest 1.89 ms); ")

@@ -24,7 +24,7 @@ def test_a_short_scripted_viewer_run(tmp_path):
     walls = {fr: wall for fr, wall, cpu, gcms, acts in r.worst}
     assert all(cpu <= walls[fr] + 1.0 for fr, wall, cpu, gcms, acts in r.worst)
     assert r.gc and r.gc["frozen"] > 10000, r.gc  # start-up's objects frozen (glintview/viewer/app.py)
-    assert all("python" in d and "rss_split_kb" in d and "mappings_kb" in d and "heap_trims" in d for d in r.details)
+    assert all("python" in d and "mappings_kb" in d and "heap_trims" in d for d in r.details)
     # the machine's stall probe ran beside it (glintview/soak/noise.py), and the judgement has its figures
     assert r.probe is not None and len(r.probe.ms) > 100 and r.machine_expected is not None
     assert all("minor faults" in ph and "start" in ph for ph in r.phases.values())

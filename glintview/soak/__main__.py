@@ -293,7 +293,7 @@ def main(argv=None) -> int:
                f"{v.rounds} scripted rounds ({v.seconds / 60:.1f} minutes)")
         rows.append(("viewer", f"{how} of slider moves and drags, method switches, A/B toggles, camera moves and "
                      f"preset saves and loads, one a frame, snow scene (under its sky)",
-                     f"exit {v.rc}; after round {v.warm_round}: {_compared(v)}; {_trims(v)}"
+                     f"exit {v.rc}; after round {v.warm_round}: {_compared(v)}; {viewer.trims_text(v)}"
                      f"slowest frame {_x(w)} the median CPU time of the viewer's thread ({_ms(v.median_ms)} ms), "
                      f"{v.slow_frames} of {len(v.frame_ms)} frames over {viewer.SLOW:g}x; {_machine(v)}",
                      f"memory and GL objects growing under 1% (the fitted line's 95% bound), no frame over {viewer.SLOW:g}x the median CPU time beyond "
@@ -333,7 +333,7 @@ def _ms(x) -> str:
 
 def _compared(v) -> str:
     """The viewer soak's memory and GL objects: the fitted growth they are judged by, and two reports."""
-    from glintview.soak import viewer
+    from glintview.soak import trend, viewer
 
     pair, lo_hi = v.compared(), v.rss_range
     if pair is None:
@@ -345,20 +345,11 @@ def _compared(v) -> str:
     spread = (f" (every report after the warm-up: {lo_hi[0] / 1024:.1f} to {lo_hi[1] / 1024:.1f} MB; first to last "
               f"{_pct(v.rss_growth_any)})" if lo_hi else "")
     two = f"{where}: resident memory {_pct(v.rss_growth)}{spread}, live GL objects {_pct(v.gl_growth)}"
-    lines = [f"{name} {_trend(t, *unit) if t is not None else _no_line(v, column)}"
+    lines = [f"{name} {trend.describe(t, *unit) if t is not None else _no_line(v, column)}"
              for name, t, column, unit in (("resident memory", v.rss_trend, 2, (" MB", 1 / 1024)),
                                            ("live GL objects", v.gl_trend, 3, ()))]
     return (f"growth by a line through the means of whole {viewer.CYCLE}-round cycles of reports "
             f"(glintview/soak/trend.py): {', '.join(lines)}; two reports compared, {two}")
-
-
-def _trims(v) -> str:
-    """glibc's free memory given back (glintview/viewer/app.py TRIM_EVERY_S): how often, at what cost."""
-    t = (v.details[-1] if v.details else {}).get("heap_trims")
-    if not t:
-        return ""
-    return (f"the heap trimmed {t['count']} times ({t['ms']:.1f} ms of the viewer thread's time in all, the "
-            f"longest {t['max_ms']:.2f} ms); ")
 
 
 def _no_line(v, column: int) -> str:
@@ -369,14 +360,6 @@ def _no_line(v, column: int) -> str:
     if whole < trend.MIN_BLOCKS:
         return f"no line ({whole} whole cycles, {trend.MIN_BLOCKS} needed), judged by the two reports"
     return "no line (no spread in time, or a line starting at or below 0), judged by the two reports"
-
-
-def _trend(t, unit: str = "", scale: float = 1.0) -> str:
-    """A fitted growth with its error, bound and the residuals' autocorrelation, and (with a unit) the slope."""
-    slope = f"; {t.slope_per_min * scale:+.3f}{unit} a minute" if unit else ""
-    return (f"{100 * t.growth:+.2f}% +- {100 * t.se:.2f}% over {t.span_s / 60:.1f} min through {t.blocks} cycle "
-            f"means (one-sided 95% bound {100 * t.upper:+.2f}%; residuals' lag-1 autocorrelation "
-            f"{t.autocorrelation:+.2f}{slope})")
 
 
 def _machine(v) -> str:

@@ -151,19 +151,6 @@ def malloc_kb() -> dict | None:
             "mmapped": total("mmap") // 1024, "arenas": xml.count("<heap nr=")}
 
 
-def rss_split_kb() -> dict | None:
-    """Resident memory by kind (RssAnon: heaps, JIT code, GL buffers; RssFile: mapped files), in KiB."""
-    out = {}
-    try:
-        with open("/proc/self/status", encoding="ascii") as f:
-            for line in f:
-                if line.startswith(("RssAnon:", "RssFile:", "RssShmem:")):
-                    out[line.split(":")[0][3:].lower()] = int(line.split()[1])
-    except OSError:
-        return None
-    return out
-
-
 _MAPPING = re.compile(r"^[0-9a-f]+-[0-9a-f]+ \S{4} ")  # a mapping's first line in /proc/PID/smaps
 _SHARED = ("/memfd:", "/SYSV", "/dev/", "anon_inode:")
 

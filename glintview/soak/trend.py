@@ -48,6 +48,23 @@ class Trend:
     points: tuple[tuple[float, float], ...] = ()  # (mean time, mean value) of each block: what the line went through
 
 
+def describe(t: Trend, unit: str = "", scale: float = 1.0) -> str:
+    """A fitted growth with its error, bound and the residuals' autocorrelation, and (with a unit) the slope:
+    as the soak's report and the viewer soak's console print it."""
+    slope = f"; {t.slope_per_min * scale:+.3f}{unit} a minute" if unit else ""
+    return (f"{100 * t.growth:+.2f}% +- {100 * t.se:.2f}% over {t.span_s / 60:.1f} min through {t.blocks} cycle "
+            f"means (one-sided 95% bound {100 * t.upper:+.2f}%; residuals' lag-1 autocorrelation "
+            f"{t.autocorrelation:+.2f}{slope})")
+
+
+def whole_blocks(labels: list, per_block: int) -> list:
+    """The labels with exactly ``per_block`` reports, in order of first appearance."""
+    counts: dict = {}
+    for label in labels:
+        counts[label] = counts.get(label, 0) + 1
+    return [label for label, n in counts.items() if n == per_block]
+
+
 def t_quantile(p: float, df: int) -> float:
     """Student's t quantile by the Cornish-Fisher expansion about the normal one (Abramowitz and Stegun
     26.7.5, five terms): at 0.95, 1.1e-3 under the exact value at 3 degrees of freedom, under 1e-5 from 8 on
@@ -77,7 +94,7 @@ def fit(times: list[float], values: list[float], per_block: int, labels: list | 
     groups: dict = {}
     for t, v, label in zip(times, values, labels):
         groups.setdefault(label, []).append((t, v))
-    blocks = [g for g in groups.values() if len(g) == per_block]
+    blocks = [groups[label] for label in whole_blocks(labels, per_block)]
     n = len(blocks)
     if n < MIN_BLOCKS:
         return None

@@ -24,7 +24,7 @@ A run by time (``minutes``; ``make soak``: 20) plans more rounds than it
 can do and closes the viewer by SIGTERM when the time is up (the viewer
 closes as by its window's close button, exit 0); its report is per period
 (a minute) of the run. Each report also carries the collector's pauses per
-frame (a slow frame is told from a collection), resident memory by kind,
+frame (a slow frame is told from a collection), resident memory by mapping,
 glibc's heaps and Python's objects (glintview/soak/live.py).
 
     python -m glintview.soak.viewer --rounds 600
@@ -121,7 +121,7 @@ class Result:
     planned: int = 0  # rounds in the script
     minutes: float | None = None  # the run's length by time, if it was one
     stopped: bool = False  # ended by SIGTERM at the time limit (not by the script's end)
-    details: list = field(default_factory=list)  # each report's resources (memory by kind, heaps, Python's)
+    details: list = field(default_factory=list)  # each report's resources (memory by mapping, heaps, Python's)
     gc: dict = field(default_factory=dict)  # the collector's pauses over the whole run (the last report)
     gc_in_slow: float = 0.0  # of the frames over 10x the median after the warm-up, the share a collection was in
     cache_kb: int = 0  # the run's cache folder at its end
@@ -175,8 +175,9 @@ class Result:
 
     def whole_cycles(self, column: int) -> int:
         """The cycles after the warm-up with every report's value in ``column``: the line's points."""
-        _, labels = self._cycle_rows(column)
-        return sum(1 for k in set(labels) if labels.count(k) == CYCLE // REPORT_EVERY)
+        from glintview.soak import trend
+
+        return len(trend.whole_blocks(self._cycle_rows(column)[1], CYCLE // REPORT_EVERY))
 
     @property
     def rss_trend(self):
@@ -491,6 +492,16 @@ def worst_frames(frames: dict[int, float], log: list[str], rows, warm: int, n: i
              round(gcs.get(fr, 0.0), 2), done.get(fr, [])) for fr in late], kept
 
 
+def trims_text(r: Result) -> str:
+    """glibc's free memory given back (glintview/viewer/app.py TRIM_EVERY_S) by the run's end: how often, at
+    what cost ("" where the viewer did not trim)."""
+    t = (r.details[-1] if r.details else {}).get("heap_trims")
+    if not t:
+        return ""
+    return (f"the heap trimmed {t['count']} times ({t['ms']:.1f} ms of the viewer thread's time in all, the "
+            f"longest {t['max_ms']:.2f} ms); ")
+
+
 def add_parts(shares) -> dict:
     """The panel's parts of several reports added up (each report holds its share since the one before)."""
     out: dict[str, dict] = {}
@@ -504,6 +515,8 @@ def add_parts(shares) -> dict:
 
 
 def main(argv=None) -> int:
+    from glintview.soak import trend
+
     ap = argparse.ArgumentParser(prog="python -m glintview.soak.viewer", description=__doc__.split("\n\n")[0])
     ap.add_argument("--rounds", type=int, default=100)
     ap.add_argument("--minutes", type=float, default=None, help="a run by time (the rounds then planned to fill it)")
@@ -524,10 +537,8 @@ def main(argv=None) -> int:
         print("slow frame by the wall clock", w)
     print("the panel's costliest parts after the warm-up (mean ms per frame drawn, slowest ms, frames):",
           "; ".join(f"{name} {mean:.3f}, {top:.2f}, {n}" for name, mean, top, n in r.costliest_parts()))
-    trims = (r.details[-1] if r.details else {}).get("heap_trims")
-    if trims:  # glibc's free memory given back every TRIM_EVERY_S (glintview/viewer/app.py), and its cost
-        print(f"heap trims: {trims['count']}, {trims['ms']:.1f} ms of thread time in all, the longest "
-              f"{trims['max_ms']:.2f} ms")
+    if trims_text(r):
+        print(trims_text(r))
     print("gc", r.gc, "share of frames over 10x the median wall time with a collection in them", r.gc_in_slow)
     if r.probe is not None:
         print(f"machine: fixed work slowest {r.probe.worst_ratio:.1f}x its median ({r.probe.median:.3f} ms); "
@@ -535,9 +546,7 @@ def main(argv=None) -> int:
               f"machine's stalls, {r.slow_allowed} allowed")
     for name, t in (("memory", r.rss_trend), ("GL objects", r.gl_trend)):
         if t is not None:  # the line the judgement rests on (glintview/soak/trend.py)
-            print(f"{name}: growth {100 * t.growth:+.2f}% +- {100 * t.se:.2f}% over {t.span_s / 60:.1f} min "
-                  f"through {t.blocks} cycle means (95% bound {100 * t.upper:+.2f}%); points "
-                  + ", ".join(f"({x:.0f} s, {y:.0f})" for x, y in t.points))
+            print(f"{name}: {trend.describe(t)}; points " + ", ".join(f"({x:.0f} s, {y:.0f})" for x, y in t.points))
     print(f"{r.rounds} rounds in {r.seconds:.0f} s, exit {r.rc}; after round {r.warm_round}: memory "
           f"{r.rss_growth}, GL objects {r.gl_growth}, worst frame / median {r.worst_frame_ratio} (median {r.median_ms} ms "
           f"over {len(r.frame_ms)} frames; wall clock {r.worst_wall_ratio}, median {r.median_wall_ms}); ok {r.ok}")

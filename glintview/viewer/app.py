@@ -819,5 +819,5 @@ def _resources() -> dict:
     """Live GL objects and resident memory (glintview/soak/live.py), for soaks of a long run."""
     from glintview.soak import live
 
-    return {"rss_kb": live.rss_kb(), "gl_objects": live.gl_objects(), "rss_split_kb": live.rss_split_kb(),
+    return {"rss_kb": live.rss_kb(), "gl_objects": live.gl_objects(),
             "malloc_kb": live.malloc_kb(), "mappings_kb": live.mappings_kb(), "python": live.python_heap()}
