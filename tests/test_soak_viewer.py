@@ -38,7 +38,7 @@ def test_a_short_scripted_viewer_run(tmp_path):
     assert r.machine_busy(0.0, r.rows[-1][6]) is not None
     # where the panel's time went after the warm-up: its parts by name, each drawn in at most every frame
     costly = r.costliest_parts()
-    assert costly and {"status", "timings"} <= set(r.panel_parts), r.panel_parts
+    assert costly and {"status", "timings: series", "timings: text", "timings: chart"} <= set(r.panel_parts), r.panel_parts
     # (the mean and the slowest are sums and maxima of figures rounded to 1 us: 1 us of slack between them)
     assert all(0 < n <= len(r.frame_ms) + 3 * len(r.rows) and 0 < mean <= top + 1e-3 for _, mean, top, n in costly)
 

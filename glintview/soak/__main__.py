@@ -178,6 +178,23 @@ FINDINGS = [
     "run with the chart before and after one after the other, the chart took 0.343 ms a frame on average "
     "(slowest 5.59 ms) before and 0.128 ms (slowest 1.38 ms) after; the costliest part is now the Material "
     "section's sliders (0.23 to 0.25 ms a frame).",
+    "**A probe that saw no stall allowed no frame.** `make soak` at 113405a (report at a22f836) failed the "
+    "frame figure by one frame: 8.94 ms of CPU time against a median of 0.88 ms (10.1x), 7.1 ms of it in the "
+    "Timings chart, with no page fault, no wait, no collection and no trim in it. Its slow frames' excess fell "
+    "on whatever part was running: the chart (7.1 and 5.0 ms), the new frame and window layout (5.2 and 4.6), "
+    "the Material sliders (5.0), the Environment section (5.4 ms, a part of 0.023 ms a frame on average), the "
+    "poll (3.9) and the camera (3.3), as the machine's stalls do. The probe had measured 132 s of fixed work "
+    "and seen no stall over the 7.93 ms that lifts a median frame over the line (its slowest 30.7x its 0.259 "
+    "ms median, 7.7 ms over it), so the judgement then, a Poisson tail at the rate the probe measured taken as "
+    "known, expected 0.00 frames and allowed none: a rate estimated from no stall was taken to be zero. The "
+    "viewer's 39.1 s of frames and the probe's 132 s are now judged as two counts at one unknown rate (the "
+    "exact conditional test, glintview/soak/noise.py), counted over the same stretch of the run (from the "
+    "warm-up's end; the probe's count before came from the whole run, warm-up included): with no stall seen, "
+    "k frames pass while (39.1 / 171.3)**k is at least 1%, so that run's would have allowed 3. Simulated at "
+    "those exposures with the machine's rate varying over two decades (tests/test_soak_noise.py, seed 31), one "
+    "rate for both fails 0.17% of 20,000 runs, where the judgement before failed 3.8%, four in five of those "
+    "with no stall seen; a hitch of the viewer's own once a minute fails 99.6% of runs (seed 32). The panel now "
+    "times the chart's series, its text and its implot chart apart (Panel.parts: timings: series, text, chart).",
 ]
 
 
@@ -367,8 +384,10 @@ def _machine(v) -> str:
     p, e = v.probe, v.machine_expected
     if p is None or e is None:
         return "the machine's probe did not run: no stall explains a frame"
-    return (f"the machine's own stalls, measured beside it (fixed work timed alike: slowest {_x(p.worst_ratio)} its "
-            f"median), put {e:.2f} such frames in the run on their own, up to {v.slow_allowed} by chance (1%)")
+    return (f"the machine's own stalls, measured beside it over the same stretch (fixed work timed alike: slowest "
+            f"{_x(p.worst_ratio)} its median; {v.machine_stalls} long enough in {v.probe_s:.1f} s measured), put "
+            f"{e:.2f} such frames in the run on their own, and up to {v.slow_allowed} beside those stalls by chance "
+            f"(1%, the rate's own error counted)")
 
 
 def cycle_means(v) -> list[str]:
@@ -459,9 +478,13 @@ def viewer_details(v) -> str:
                   f"{100 * p.share_over():.3f}% over 10x; the vCPUs' steal (as the guest counts it) "
                   f"{p.steal_ms} ms in all. Stalls "
                   f"longer than {viewer.SLOW - 1:g} median frames ({(viewer.SLOW - 1) * (v.median_ms or 0):.2f} ms, "
-                  f"what lifts a median frame over the line) came at {v.machine_rate:.3f} per second of measured time; over the "
-                  f"{sum(v.frame_ms) / 1e3:.1f} s the frames measured that is {v.machine_expected:.2f} frames "
-                  f"expected, and more than {v.slow_allowed} would happen by chance less than 1% of the time. "
+                  f"what lifts a median frame over the line), from the warm-up's end on: {v.machine_stalls} in the "
+                  f"{v.probe_s:.1f} s the probe measured then ({v.machine_rate:.3f} per second); over the "
+                  f"{v.frames_s:.1f} s the frames measured that is {v.machine_expected:.2f} frames expected. "
+                  f"Judged as two counts at one unknown rate (noise.frames_allowed): given both, the frames' count "
+                  f"is binomial with their share of the measured time "
+                  f"({v.frames_s / (v.frames_s + v.probe_s):.3f}), and more than {v.slow_allowed} frames would "
+                  f"happen by chance less than 1% of the time. "
                   f"Frames over the line: {v.slow_frames}. Over the whole run {1e4 * p.share_over(4.0):.0f} of "
                   f"10,000 of the probe's samples were over 4x its median (the last column of the table above, "
                   f"and each slow frame's second, against it)."]

@@ -13,21 +13,32 @@ This probe runs in a process of its own for the length of a soak. Every
 Python work (calibrated to ``work_ms``) in its own thread time, as the
 viewer's frames are timed. Its stalls (its fixed work's time over its
 median) measure how often the machine takes how much from a thread that is
-working: ``stall_rate``. The viewer soak multiplies that rate by the time
-its frames measured to get the number of slow frames the machine makes on
-its own. The probe's own slowest-over-median ratio is not a bound for a
+working. The probe's own slowest-over-median ratio is not a bound for a
 frame's: the same stall lifts 0.25 ms of work by more times than a longer frame.
 
-Limits of the judgement: the rate comes from the whole run (the viewer's
-start-up and warm-up too) while the frames judged are those after the
-warm-up, and stalls come in spells, so a spell in the warm-up raises the
-allowance and one after it lowers it; and a rate from a few stalls is
-uncertain (four seen: about +-50%), which the 1% tail does not include.
+The judgement (``frames_allowed``) compares two counts over the same stretch
+of the run: the viewer's frames over the line in the seconds its frames
+measured, and the probe's stalls long enough to put a median frame over it
+in the seconds the probe measured. If both come from one machine's stalls at
+one rate, however that rate varies over the run (the stalls come in spells,
+and both processes sample the whole stretch), then given their sum the
+viewer's count is binomial with the viewer's share of the measured time;
+more frames than that reaches 1% of the time fail. This is the exact test for
+two Poisson counts with the rate unknown: a rate estimated from a few
+stalls, or from none, carries its own sampling error, which a Poisson tail
+at the estimated rate (the judgement before) left out, so that a probe
+that happened to see no stall allowed no frame at all.
+
+Limits: the probe and the viewer's thread may run on different vCPUs, and
+the test takes the machine to stall both alike over the stretch; and a
+frame doing more work than the median needs a shorter stall to cross the
+line than the probe's stalls are counted by, so the judgement errs strict.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import signal
 import sys
@@ -151,29 +162,52 @@ class Probe:
         return float(np.mean(self.ms[a:b] > k * self.median)) if b > a else None
 
 
-def stall_rate(probe: "Probe", longer_than_ms: float) -> float:
-    """Stalls longer than ``longer_than_ms`` (the fixed work's time over its median) per second of the
-    probe's measured time: the rate at which the machine takes that much from a thread that is working."""
-    measured_s = float(probe.ms.sum()) / 1e3
-    if measured_s <= 0:
+def stalls(probe: "Probe", longer_than_ms: float, since: float | None = None) -> tuple[int, float]:
+    """The probe's stalls longer than ``longer_than_ms`` (its fixed work's time over its median) and the
+    seconds it measured (its fixed work's thread time), over the samples from ``since`` (CLOCK_MONOTONIC s)
+    on: the stretch of the run the frames judged come from."""
+    a = 0 if since is None else int(np.searchsorted(probe.start, since, "left"))
+    ms = probe.ms[a:]
+    return int(np.count_nonzero(ms - probe.median > longer_than_ms)), float(ms.sum()) / 1e3
+
+
+def stall_rate(probe: "Probe", longer_than_ms: float, since: float | None = None) -> float:
+    """Stalls longer than ``longer_than_ms`` per second of the probe's measured time (``stalls``): the rate
+    at which the machine takes that much from a thread that is working."""
+    k, measured_s = stalls(probe, longer_than_ms, since)
+    return k / measured_s if measured_s > 0 else 0.0
+
+
+def binomial_tail(k: int, n: int, q: float) -> float:
+    """P(X >= k) for X ~ Binomial(n, q), summed exactly in log space (n up to many thousands)."""
+    if k <= 0:
+        return 1.0
+    if k > n:
         return 0.0
-    return float(np.count_nonzero(probe.ms - probe.median > longer_than_ms)) / measured_s
+    if q <= 0.0:
+        return 0.0
+    if q >= 1.0:
+        return 1.0
+    lq, lp = math.log(q), math.log1p(-q)
+    base = math.lgamma(n + 1)
+    terms = [base - math.lgamma(i + 1) - math.lgamma(n - i + 1) + i * lq + (n - i) * lp for i in range(k, n + 1)]
+    top = max(terms)
+    return min(1.0, math.exp(top) * sum(math.exp(t - top) for t in terms))
 
 
-def poisson_allowed(mean: float, p: float = 0.01) -> int:
-    """The largest count k with P(X >= k) >= p for X ~ Poisson(mean): more than k events at that mean
-    happen less often than ``p`` (0 where the mean is 0)."""
-    import math
-
-    if mean <= 0:
+def frames_allowed(probe_stalls: int, frames_s: float, probe_s: float, p: float = 0.01) -> int:
+    """The most frames over the line the machine's stalls explain: the largest k for which, with the probe's
+    ``probe_stalls`` in ``probe_s`` measured seconds and k frames in ``frames_s``, a common rate gives the
+    frames k or more of the k + probe_stalls events at least a fraction ``p`` of the time, the frames' share
+    being q = frames_s / (frames_s + probe_s). (The tail P(Bin(k + m, q) >= k) falls as k grows: a draw
+    that reaches k + 1 of k + m + 1 reaches k of the first k + m. So the frames pass exactly when their
+    count is at most this.) With no stall seen, k is the largest with q**k >= p."""
+    if probe_s <= 0 or frames_s <= 0:
         return 0
-    if mean > 500:  # exp(-mean) underflows past ~745: the normal approximation, exact enough there
-        return int(math.ceil(mean + 2.3263478740408408 * math.sqrt(mean)))
-    k, pmf, below = 0, math.exp(-mean), 0.0  # below: P(X < k)
-    while 1.0 - below - pmf >= p:  # P(X >= k + 1) still at least p
-        below += pmf
+    q = frames_s / (frames_s + probe_s)
+    k = 0
+    while binomial_tail(k + 1, k + 1 + probe_stalls, q) >= p:
         k += 1
-        pmf *= mean / k
     return k
 
 

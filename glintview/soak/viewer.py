@@ -15,10 +15,11 @@ through the means of each whole cycle of the script's reports (CYCLE rounds), it
 under 1% (glintview/soak/trend.py; a run too short for five whole cycles is judged by its first and
 last reports at the same point of the cycle, which are printed beside the line for every run); and no
 frame's CPU time is over 10 times the median beyond the few that the machine's own stalls make: a
-probe process (glintview/soak/noise.py) times fixed work in its thread time beside the viewer, and its
-rate of stalls long enough to lift a median frame over the line, times the frames' measured seconds,
-is the number expected from the machine alone; more frames over the line than a Poisson count at that
-mean reaches 1% of the time fail the run (with no stall seen, one frame over the line fails it).
+probe process (glintview/soak/noise.py) times fixed work in its thread time beside the viewer and counts
+its stalls long enough to lift a median frame over the line; the frames over the line, in the seconds the
+frames measured, are set against the probe's stalls, in the seconds it measured over the same stretch,
+and more frames than one rate for both gives 1% of the time fail the run (noise.frames_allowed, the exact
+test for two Poisson counts).
 
 A run by time (``minutes``; ``make soak``: 20) plans more rounds than it
 can do and closes the viewer by SIGTERM when the time is up (the viewer
@@ -252,31 +253,58 @@ class Result:
         return sum(1 for ms in self.frame_ms if ms > SLOW * m) if m else 0
 
     @property
-    def machine_expected(self) -> float | None:
-        """The frames over SLOW times the median that the machine's own stalls make on their own: the
-        probe's rate of stalls longer than (SLOW - 1) medians (what lifts a median frame over the line;
-        a frame doing more work needs less, so this undercounts and the judgement errs strict) times the
-        seconds of CPU time the frames measured. None without the probe."""
-        rate = self.machine_rate
-        return None if rate is None else rate * sum(self.frame_ms) / 1e3
+    def judged_since(self) -> float:
+        """When the frames judged begin (the warm-up's last report), on CLOCK_MONOTONIC: the probe's stalls
+        are counted from there, over the same stretch of the run as the frames."""
+        w = self._warm()
+        return self.mono0 + (w[0][6] if w else 0.0)
 
-    @property
-    def machine_rate(self) -> float | None:
-        """The probe's stalls longer than (SLOW - 1) median frames, per second of its measured time."""
+    def _stalls(self) -> tuple[int, float] | None:
+        """The probe's stalls longer than (SLOW - 1) median frames (what lifts a median frame over the line;
+        a frame doing more work needs less, so this undercounts and the judgement errs strict) since the
+        warm-up, and the seconds it measured then. None without the probe."""
         from glintview.soak import noise
 
         if self.probe is None or not self.frame_ms or not self.median_ms:
             return None
-        return noise.stall_rate(self.probe, (SLOW - 1) * self.median_ms)
+        return noise.stalls(self.probe, (SLOW - 1) * self.median_ms, self.judged_since)
+
+    @property
+    def frames_s(self) -> float:
+        """The seconds of CPU time the judged frames measured."""
+        return sum(self.frame_ms) / 1e3
+
+    @property
+    def machine_stalls(self) -> int | None:
+        s = self._stalls()
+        return None if s is None else s[0]
+
+    @property
+    def probe_s(self) -> float | None:
+        s = self._stalls()
+        return None if s is None else s[1]
+
+    @property
+    def machine_rate(self) -> float | None:
+        """The probe's stalls longer than (SLOW - 1) median frames, per second of its measured time."""
+        s = self._stalls()
+        return None if s is None else (s[0] / s[1] if s[1] > 0 else 0.0)
+
+    @property
+    def machine_expected(self) -> float | None:
+        """The frames over the line the machine's stalls make at the probe's rate: that rate times the
+        seconds the frames measured (the estimate; the judgement, ``slow_allowed``, also counts its error)."""
+        rate = self.machine_rate
+        return None if rate is None else rate * self.frames_s
 
     @property
     def slow_allowed(self) -> int:
-        """The most frames over the line the machine explains: more happen by its stalls alone less than
-        1% of the time (Poisson at ``machine_expected``); 0 without the probe or with no stall seen."""
+        """The most frames over the line the machine explains: more, beside the probe's stalls over the same
+        stretch, would come from one rate less than 1% of the time (noise.frames_allowed); 0 without the probe."""
         from glintview.soak import noise
 
-        e = self.machine_expected
-        return noise.poisson_allowed(e) if e is not None else 0
+        s = self._stalls()
+        return 0 if s is None else noise.frames_allowed(s[0], self.frames_s, s[1])
 
     @property
     def frames_ok(self) -> bool:
@@ -542,8 +570,9 @@ def main(argv=None) -> int:
     print("gc", r.gc, "share of frames over 10x the median wall time with a collection in them", r.gc_in_slow)
     if r.probe is not None:
         print(f"machine: fixed work slowest {r.probe.worst_ratio:.1f}x its median ({r.probe.median:.3f} ms); "
-              f"{r.slow_frames} frames over {SLOW:g}x the median, {r.machine_expected:.2f} expected from the "
-              f"machine's stalls, {r.slow_allowed} allowed")
+              f"{r.slow_frames} frames over {SLOW:g}x the median in {r.frames_s:.1f} s, {r.machine_stalls} stalls "
+              f"as long in the probe's {r.probe_s:.1f} s ({r.machine_expected:.2f} frames expected), "
+              f"{r.slow_allowed} allowed")
     for name, t in (("memory", r.rss_trend), ("GL objects", r.gl_trend)):
         if t is not None:  # the line the judgement rests on (glintview/soak/trend.py)
             print(f"{name}: {trend.describe(t)}; points " + ", ".join(f"({x:.0f} s, {y:.0f})" for x, y in t.points))

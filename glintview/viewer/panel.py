@@ -140,9 +140,13 @@ class Panel:
             self._shaders()
         mark("compare, presets, record, shaders")
         if self._header("Timings"):
-            self.chart.draw(self.v.timers_shown(), self.v.timer_kind, self.v.renderer_name, self.v.clock,
-                            imgui.get_content_region_avail().x)
-        mark("timings")
+            now = time.perf_counter()
+            self.chart.update(self.v.timers_shown(), now)
+            mark("timings: series")
+            self.chart.draw_text(self.v.timer_kind, self.v.renderer_name, self.v.clock, now)
+            mark("timings: text")
+            self.chart.draw_plot(imgui.get_content_region_avail().x)
+        mark("timings: chart")
         imgui.end()
         mark("end")
         self.parts = parts  # (name, thread seconds) of the last draw, in order

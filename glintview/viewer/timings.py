@@ -90,7 +90,8 @@ class FrameClock:
 
 
 class Chart:
-    """The timings section.
+    """The timings section, in three steps the panel times apart (``Panel.parts``: a slow frame's record
+    says which): ``update`` (the series), ``draw_text`` (frame rate, CPU) and ``draw_plot`` (implot).
 
     Its series and medians are rebuilt from the timers' samples when new samples arrived, at most once per
     ``refresh_s`` (or at once when the sides shown change): while a slider drags, a render lands on about
@@ -144,12 +145,10 @@ class Chart:
                 total = sum(m for _, m in meds)
                 self._lines.append(prefix + "  ".join(f"{n} {m:.2f}" for n, m in meds) + f"  = {total:.2f} ms (median)")
 
-    def draw(self, timers: dict, kind: str, renderer_name: str, clock: FrameClock, width: float) -> None:
-        """The chart (one line per pass and side), medians, frame rate."""
-        from imgui_bundle import imgui, implot
+    def draw_text(self, kind: str, renderer_name: str, clock: FrameClock, now: float) -> None:
+        """The renderer, its timer's kind, the frame rate and the median CPU time per frame."""
+        from imgui_bundle import imgui
 
-        now = time.perf_counter()
-        self.update(timers, now)
         if now - self._cpu_at > self.refresh_s:
             self._cpu_at = now
             self._cpu = median(clock.cpu_ms, 120)
@@ -164,6 +163,11 @@ class Chart:
             if imgui.is_item_hovered():
                 imgui.set_tooltip("median CPU time per frame of Python and the UI outside GL work\n"
                                   "(events, reload poll, panel, camera; not rendering, not the imgui draw calls)")
+
+    def draw_plot(self, width: float) -> None:
+        """The chart of the series ``update`` last built (one line per pass and side), and their medians."""
+        from imgui_bundle import imgui, implot
+
         if not self._series:
             imgui.text_disabled("no renders timed yet")
             return
