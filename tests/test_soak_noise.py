@@ -24,68 +24,87 @@ def test_the_allowance_is_the_largest_count_whose_binomial_tail_reaches_one_perc
         assert q ** k >= 0.01 > q ** (k + 1)
 
 
+def test_known_allowances_worked_by_hand():
+    # no stall seen, q = 39.1 / 145.1 = 0.2695: q**3 = 1.96% >= 1% > q**4 = 0.53%, so 3
+    assert noise.frames_allowed(0, 39.1, 106.0) == 3
+    # one stall, q = 40 / 170 = 0.2353: P(Bin(k + 1, q) >= k) = (k + 1) q**k (1 - q) + q**(k + 1) is 1.24% at
+    # k = 4 and 0.35% at k = 5, so 4
+    assert noise.frames_allowed(1, 40.0, 130.0) == 4
+
+
 def test_no_probe_time_allows_nothing():
     assert noise.frames_allowed(0, 40.0, 0.0) == 0 and noise.frames_allowed(3, 0.0, 100.0) == 0
 
 
-def _judged(rng, runs: int, frames_s: float, probe_s: float, rate: np.ndarray, extra: float = 0.0) -> float:
+def _judged(rng, frames_s: float, probe_s: float, rate: np.ndarray, extra: int = 0) -> float:
     """The share of simulated runs the judgement fails: each run's stall rate ``rate`` (per second), the
-    frames' count Poisson at rate * frames_s (plus ``extra``: frames of the viewer's own), the probe's at
+    frames' count Poisson at rate * frames_s plus ``extra`` (frames of the viewer's own), the probe's at
     rate * probe_s."""
-    kf = rng.poisson(rate * frames_s + extra)
+    kf = rng.poisson(rate * frames_s) + extra
     kp = rng.poisson(rate * probe_s)
     allowed = {m: noise.frames_allowed(int(m), frames_s, probe_s) for m in np.unique(kp)}
     return float(np.mean([f > allowed[m] for f, m in zip(kf, kp)]))
 
 
 def test_one_rate_for_both_fails_at_most_one_run_in_a_hundred():
-    # The test's size, simulated at the last soak's exposures (39.1 s of frames, 132.2 s of the probe's
-    # fixed work) with the machine's rate varying from run to run over two decades (spells: a gamma mixture
-    # of shape 0.5 around means of 0.003 to 0.3 stalls a second, 0.1 to 12 frames expected). The test is
-    # exact and discrete, so a run fails at most 1% of the time at any rate; over 20,000 runs the share's
-    # standard error at 1% is 0.07%, so a share over 1.25% (3.5 standard errors) means the judgement is not
-    # the test it claims; it fails 0.17% of them (seed 31: discreteness and the mixture make it strict).
-    # The judgement before (a Poisson tail at the rate the probe measured, taken as known) failed 3.8% of
-    # the same runs, four in five of those where the probe had seen no stall.
+    # The test's size, simulated at the exposures of `make soak` at 113405a after its warm-up (39.1 s of
+    # frames; about 106 s of the probe's fixed work, 16 of its 20 minutes) with the machine's rate varying
+    # from run to run over two decades (spells: a gamma mixture of shape 0.5 around means of 0.003 to 0.3
+    # stalls a second, 0.1 to 12 frames expected). The test is exact and discrete, so a run fails at most 1%
+    # of the time at any rate; over 20,000 runs the share's standard error at 1% is 0.07%, so a share over
+    # 1.25% (3.5 standard errors) means the judgement is not the test it claims (it fails 0.2% of them,
+    # seed 31: discreteness and the mixture make it strict). The judgement before (a
+    # Poisson tail at the rate the probe measured, taken as known) fails several times as many (3.8% at
+    # the whole run's 132 s, four in five of those where the probe had seen no stall).
     rng = np.random.default_rng(31)
     means = rng.choice([0.003, 0.01, 0.03, 0.1, 0.3], size=20000)
     rate = rng.gamma(0.5, means / 0.5)
-    assert _judged(rng, 20000, 39.1, 132.2, rate) < 0.0125
+    assert _judged(rng, 39.1, 106.0, rate) < 0.0125
 
 
-def test_a_hitch_of_the_viewers_own_fails_the_run():
-    # Power: a hitch that recurs once a minute over the 15 judged minutes (15 frames of the viewer's own)
-    # beside the machine's stalls at 0.03 a second (1.2 frames expected): the judgement fails the run
-    # unless the probe's count happens to be high; over 2000 runs (seed 32) at least 99% must fail
-    # (binomial standard error 0.2% at 99%; 99.6% do).
+@pytest.mark.parametrize("hitches, rate, share", [(15, 0.03, 0.99), (4, 0.0, 1.0), (3, 0.0, 0.0)])
+def test_the_judgement_fails_hitches_of_the_viewers_own_beyond_three(hitches, rate, share):
+    # Its power, at the same exposures: frames of the viewer's own over the line beside the machine's at
+    # ``rate`` stalls a second. A hitch once a minute over the 15 judged minutes fails at least 99% of 2000
+    # runs (seed 32; binomial standard error 0.2% at 99%). On a quiet machine 4 fail every run and 3 pass
+    # every run: the judgement cannot tell three hitches in a run from the machine's stalls (39.1 s of
+    # frames beside 106 s of the probe's work), which is its limit (docs/reliability.md, the findings).
     rng = np.random.default_rng(32)
-    assert _judged(rng, 2000, 39.1, 132.2, np.full(2000, 0.03), extra=15.0) > 0.99
+    failed = _judged(rng, 39.1, 106.0, np.full(2000, rate), extra=hitches)
+    assert failed >= share if share else failed == 0.0
 
 
-def _probe(tmp_path, ms, period=0.002):
-    start = np.arange(len(ms)) * period
+def _probe(tmp_path, ms, period=0.002, t0=0.0):
+    """A probe's file of the fixed work's times ``ms``, one sample every ``period`` s from ``t0`` on
+    CLOCK_MONOTONIC."""
+    start = t0 + np.arange(len(ms)) * period
     steal = np.zeros((len(ms), 2), dtype=np.int64)
     np.savez(tmp_path / "p.npz", start=start, ms=np.asarray(ms, dtype=np.float32), steal=steal, work_n=np.array(1))
     return noise.Probe(tmp_path / "p.npz")
 
 
-def test_the_stall_rate_counts_excess_over_the_median_per_measured_second(tmp_path):
+def test_the_stalls_are_the_excess_over_the_median_counted_over_a_stretch(tmp_path):
     ms = [0.25] * 3996 + [3.25, 5.25, 20.25, 0.25]  # three stalls of 3, 5 and 20 ms over the median
     p = _probe(tmp_path, ms)
     measured = sum(ms) / 1e3
     assert p.median == pytest.approx(0.25)
-    assert noise.stall_rate(p, 4.0) == pytest.approx(2 / measured)
-    assert noise.stall_rate(p, 10.0) == pytest.approx(1 / measured)
-    assert noise.stall_rate(p, 30.0) == 0.0
+    assert noise.stalls(p, 4.0) == (2, pytest.approx(measured))
+    assert noise.stalls(p, 10.0)[0] == 1 and noise.stalls(p, 30.0)[0] == 0
+    # the stretch: samples start every 2 ms, the stalls are samples 3996 to 3998 (7.992 to 7.996 s)
+    assert noise.stalls(p, 2.0, since=7.993) == (2, pytest.approx((5.25 + 20.25 + 0.25) / 1e3))
+    assert noise.stalls(p, 2.0, until=7.993) == (1, pytest.approx((3996 * 0.25 + 3.25) / 1e3))
+    assert noise.covers(p, 0.5, 7.9) and not noise.covers(p, 0.5, 20.0) and not noise.covers(p, -5.0, 7.0)
     assert p.worst_ratio == pytest.approx(81.0)
     assert p.at(1000 * 0.002, 0.001)["probe_ratio"] == pytest.approx(1.0)  # a quiet stretch
     assert p.at(3998 * 0.002, 0.0005)["probe_ratio"] == pytest.approx(81.0)  # around the 20 ms stall
 
 
-def _result(frame_ms, probe=None):
-    r = viewer.Result(rounds=10, seconds=1.0, rc=0, warm_round=0, probe=probe)
+def _result(frame_ms, probe=None, mono0=0.0):
+    """A run judged from its start to a last report at the probe's last sample (the whole probe's stretch)."""
+    r = viewer.Result(rounds=10, seconds=1.0, rc=0, warm_round=0, probe=probe, mono0=mono0)
     r.frame_ms = list(frame_ms)
-    r.rows = [(0, 0, 1000, 10, 1, 1, 0), (10, 100, 1000, 10, 1, 1, 1)]
+    end = float(probe.start[-1]) - mono0 if probe is not None else 1.0
+    r.rows = [(0, 0, 1000, 10, 1, 1, 0.0), (10, 100, 1000, 10, 1, 1, end)]
     return r
 
 
@@ -104,17 +123,45 @@ def test_a_probe_that_saw_no_stall_still_allows_what_its_own_error_explains(tmp_
     assert three.slow_allowed == 3 and three.frames_ok and four.slow_allowed == 3 and not four.frames_ok
 
 
-def test_stalls_in_the_warm_up_are_not_counted(tmp_path):
-    # the probe's first second is a spell of 20 stalls; the frames are judged from the warm-up's last report
-    # (round 10, at 2 s): the spell is not in the stretch they come from, so it explains none of them
+def test_stalls_outside_the_judged_stretch_are_not_counted(tmp_path):
+    # The run starts at 1000 s on CLOCK_MONOTONIC; the probe's first 40 ms are a spell of 20 stalls. The
+    # frames are judged from the warm-up's last report (round 10, 2 s into the run) to the last report
+    # (round 20, at 9 s): the spell is not in the stretch they come from, so it explains none of them, and
+    # the probe's work is counted from 2 s to 9 s (samples 1000 to 4500, 3501 of 0.25 ms).
     ms = [20.25] * 20 + [0.25] * 4980
-    p = _probe(tmp_path, ms)
-    r = _result([1.0] * 999 + [12.0], p)
+    p = _probe(tmp_path, ms, t0=1000.0)
+    r = _result([1.0] * 999 + [12.0], p, mono0=1000.0)
     r.warm_round = 10
     r.rows = [(0, 0, 1000, 10, 1, 1, 0.0), (10, 100, 1000, 10, 1, 1, 2.0), (20, 200, 1000, 10, 1, 1, 9.0)]
-    assert r.machine_stalls == 0 and r.probe_s == pytest.approx((4980 - 980) * 0.25 / 1e3)
+    assert r.judged == (1002.0, 1009.0)
+    assert r.machine_stalls == 0 and r.probe_s == pytest.approx(3501 * 0.25 / 1e3)
     r.warm_round = 0
     assert r.machine_stalls == 20
+    r.warm_round = 50  # no report reaches it: judged from the run's start, as worst_frames takes the frames
+    assert r.judged == (1000.0, 1009.0) and r.machine_stalls == 20
+
+
+def test_a_probe_that_ended_early_explains_nothing(tmp_path):
+    # a probe that died 2 s into a 60 s stretch measured half a second of work; beside it almost any count
+    # of frames would pass (q near 1), so it is not used
+    p = _probe(tmp_path, [0.25] * 1000)
+    r = _result([1.0] * 999 + [12.0], p)
+    r.rows[-1] = (10, 100, 1000, 10, 1, 1, 60.0)
+    assert r.machine_expected is None and r.slow_allowed == 0 and not r.frames_ok and r.tail() == []
+
+
+def test_the_tail_sets_the_frames_excess_against_the_probes_threshold_by_threshold(tmp_path):
+    # 40 s of frames with 20 of the viewer's own hitches of 5 ms over the median, beside 130 s of the probe's
+    # work with stalls of 2.5 ms only (30 of them, as many per second as 9 in the frames' time): at 2 ms
+    # both run alike, at 4 ms the frames' 20 against the probe's 0 are a chance of q**20, about 3e-13
+    p = _probe(tmp_path, [0.25] * 519970 + [2.75] * 30)
+    r = _result([1.0] * 39971 + [3.5] * 9 + [6.0] * 20, p)
+    rows = {x: (kf, kp, pv) for x, kf, kp, pv in r.tail((2.0, 4.0))}
+    assert rows[2.0][:2] == (29, 30) and rows[4.0][:2] == (20, 0)
+    q = r.frames_s / (r.frames_s + r.probe_s)
+    assert rows[4.0][2] == pytest.approx(q ** 20)
+    assert rows[2.0][2] == pytest.approx(noise.binomial_tail(29, 59, q)) and rows[2.0][2] < 1e-3
+    assert not r.frames_ok or r.slow_frames == 0  # nothing over the line here: the tail is the diagnosis
 
 
 def test_as_many_slow_frames_as_the_machine_makes_pass_and_more_fail(tmp_path):

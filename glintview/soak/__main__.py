@@ -178,23 +178,29 @@ FINDINGS = [
     "run with the chart before and after one after the other, the chart took 0.343 ms a frame on average "
     "(slowest 5.59 ms) before and 0.128 ms (slowest 1.38 ms) after; the costliest part is now the Material "
     "section's sliders (0.23 to 0.25 ms a frame).",
-    "**A probe that saw no stall allowed no frame.** `make soak` at 113405a (report at a22f836) failed the "
-    "frame figure by one frame: 8.94 ms of CPU time against a median of 0.88 ms (10.1x), 7.1 ms of it in the "
-    "Timings chart, with no page fault, no wait, no collection and no trim in it. Its slow frames' excess fell "
-    "on whatever part was running: the chart (7.1 and 5.0 ms), the new frame and window layout (5.2 and 4.6), "
-    "the Material sliders (5.0), the Environment section (5.4 ms, a part of 0.023 ms a frame on average), the "
-    "poll (3.9) and the camera (3.3), as the machine's stalls do. The probe had measured 132 s of fixed work "
-    "and seen no stall over the 7.93 ms that lifts a median frame over the line (its slowest 30.7x its 0.259 "
-    "ms median, 7.7 ms over it), so the judgement then, a Poisson tail at the rate the probe measured taken as "
-    "known, expected 0.00 frames and allowed none: a rate estimated from no stall was taken to be zero. The "
-    "viewer's 39.1 s of frames and the probe's 132 s are now judged as two counts at one unknown rate (the "
-    "exact conditional test, glintview/soak/noise.py), counted over the same stretch of the run (from the "
-    "warm-up's end; the probe's count before came from the whole run, warm-up included): with no stall seen, "
-    "k frames pass while (39.1 / 171.3)**k is at least 1%, so that run's would have allowed 3. Simulated at "
-    "those exposures with the machine's rate varying over two decades (tests/test_soak_noise.py, seed 31), one "
-    "rate for both fails 0.17% of 20,000 runs, where the judgement before failed 3.8%, four in five of those "
-    "with no stall seen; a hitch of the viewer's own once a minute fails 99.6% of runs (seed 32). The panel now "
-    "times the chart's series, its text and its implot chart apart (Panel.parts: timings: series, text, chart).",
+    "**A probe that saw no stall allowed no frame; the judgement now counts the probe's own error, and is "
+    "weaker for it.** `make soak` at 113405a (report at a22f836) failed the frame figure by one frame: frame "
+    "38193, 8.94 ms of CPU time against a median of 0.88 ms (10.1x), 7.1 ms of it in the Timings chart, with no "
+    "page fault, no wait, no collection and no trim in it (one preemption). What made it is not known. That "
+    "run's slow frames' excess fell on whatever part was running (the chart 7.1 and 5.0 ms, the new frame and "
+    "window layout 5.2 and 4.6, the Material sliders 5.0, the Environment section 5.4 ms against 0.023 ms a "
+    "frame on average, the poll 3.9, the camera 3.3), as a stall of the machine would; but the probe was "
+    "quiet within 10 ms of each (1.1x to 2.0x its median), though it runs in a process of its own, perhaps on "
+    "the other vCPU. The probe had measured 132 s of fixed work and seen no stall over the 7.93 ms that lifts "
+    "a median frame over the line (its slowest 30.7x its 0.259 ms median, 7.7 ms over it), so the judgement "
+    "then, a Poisson tail at the rate the probe measured taken as known, expected 0.00 frames and allowed "
+    "none. That rule was not the 1% test it claimed: simulated with the machine's rate varying over two "
+    "decades (tests/test_soak_noise.py, seed 31), it failed 3.8% of runs the machine made alone, four in five "
+    "of them where the probe had seen no stall. The frames and the probe's stalls are now judged as two "
+    "counts at one unknown rate over the same stretch (from the warm-up's end to the last report; the probe's "
+    "count came from the whole run before), by the exact conditional test (glintview/soak/noise.py), which "
+    "fails 0.2% of such runs. It is weaker: beside about 106 s of the probe's work after the warm-up with no "
+    "stall seen, k frames over the line pass while (39.1 / 145.1)**k is at least 1%, so 3 pass, and 3 "
+    "hitches of the viewer's own in a run cannot be told from the machine's; 4 on a quiet machine fail, and a "
+    "hitch once a minute fails every run. Under it that run's one frame passes. The report now also sets the "
+    "frames' excess against the probe's stalls at thresholds of 1 to 8 ms, where the counts are many (whether "
+    "the viewer's slow frames outrun the machine's), and the panel times the chart's series, text and implot "
+    "chart apart (Panel.parts).",
 ]
 
 
@@ -383,7 +389,7 @@ def _machine(v) -> str:
     """The machine's stalls beside the viewer's frames (glintview/soak/noise.py)."""
     p, e = v.probe, v.machine_expected
     if p is None or e is None:
-        return "the machine's probe did not run: no stall explains a frame"
+        return "the machine's probe did not sample the whole stretch judged: no stall explains a frame"
     return (f"the machine's own stalls, measured beside it over the same stretch (fixed work timed alike: slowest "
             f"{_x(p.worst_ratio)} its median; {v.machine_stalls} long enough in {v.probe_s:.1f} s measured), put "
             f"{e:.2f} such frames in the run on their own, and up to {v.slow_allowed} beside those stalls by chance "
@@ -488,6 +494,20 @@ def viewer_details(v) -> str:
                   f"Frames over the line: {v.slow_frames}. Over the whole run {1e4 * p.share_over(4.0):.0f} of "
                   f"10,000 of the probe's samples were over 4x its median (the last column of the table above, "
                   f"and each slow frame's second, against it)."]
+        tail = v.tail()
+        if tail:
+            lines += ["", "The frames' excess over their median against the probe's stalls, threshold by threshold, "
+                      f"over the same stretch ({v.frames_s:.1f} s of frames, {v.probe_s:.1f} s of the probe's "
+                      "work): where the machine's stalls alone make the frames' excess, the two counts keep "
+                      f"their share of the measured time (the frames' {v.frames_s / (v.frames_s + v.probe_s):.3f}) "
+                      "and the chance is not small; where the frames' own work or hitches add to them, the "
+                      "frames' count runs ahead (at the smaller excesses the script's heavier actions, a preset "
+                      "saved or loaded, a method switched, are among them).", "",
+                      "| excess over the median (ms) | frames over it | per second of frames | the probe's stalls "
+                      "over it | per second of the probe's | the chance of as many frames or more at one rate |",
+                      "| --- | --- | --- | --- | --- | --- |"]
+            lines += [f"| {x:g} | {kf} | {kf / v.frames_s:.3f} | {kp} | {kp / v.probe_s:.3f} | {pv:.2g} |"
+                      for x, kf, kp, pv in tail]
     gcs = v.gc or {}
     if gcs:
         lines += ["", f"The collector over the whole run: {gcs.get('collections')} collections of generations "

@@ -20,8 +20,10 @@ The judgement (``frames_allowed``) compares two counts over the same stretch
 of the run: the viewer's frames over the line in the seconds its frames
 measured, and the probe's stalls long enough to put a median frame over it
 in the seconds the probe measured. If both come from one machine's stalls at
-one rate, however that rate varies over the run (the stalls come in spells,
-and both processes sample the whole stretch), then given their sum the
+one rate, however that rate varies over the run (the stalls come in spells),
+as long as both measure its moments alike (the probe works a fixed share of
+each second; the viewer's frames are as steady, one script action a frame,
+but thinner where it waits for a render), then given their sum the
 viewer's count is binomial with the viewer's share of the measured time;
 more frames than that reaches 1% of the time fail. This is the exact test for
 two Poisson counts with the rate unknown: a rate estimated from a few
@@ -162,20 +164,15 @@ class Probe:
         return float(np.mean(self.ms[a:b] > k * self.median)) if b > a else None
 
 
-def stalls(probe: "Probe", longer_than_ms: float, since: float | None = None) -> tuple[int, float]:
+def stalls(probe: "Probe", longer_than_ms: float, since: float | None = None,
+           until: float | None = None) -> tuple[int, float]:
     """The probe's stalls longer than ``longer_than_ms`` (its fixed work's time over its median) and the
-    seconds it measured (its fixed work's thread time), over the samples from ``since`` (CLOCK_MONOTONIC s)
-    on: the stretch of the run the frames judged come from."""
+    seconds it measured (its fixed work's thread time), over its samples from ``since`` to ``until``
+    (CLOCK_MONOTONIC s): the stretch of the run the frames judged come from."""
     a = 0 if since is None else int(np.searchsorted(probe.start, since, "left"))
-    ms = probe.ms[a:]
+    b = len(probe.start) if until is None else int(np.searchsorted(probe.start, until, "right"))
+    ms = probe.ms[a:b]
     return int(np.count_nonzero(ms - probe.median > longer_than_ms)), float(ms.sum()) / 1e3
-
-
-def stall_rate(probe: "Probe", longer_than_ms: float, since: float | None = None) -> float:
-    """Stalls longer than ``longer_than_ms`` per second of the probe's measured time (``stalls``): the rate
-    at which the machine takes that much from a thread that is working."""
-    k, measured_s = stalls(probe, longer_than_ms, since)
-    return k / measured_s if measured_s > 0 else 0.0
 
 
 def binomial_tail(k: int, n: int, q: float) -> float:
@@ -205,10 +202,24 @@ def frames_allowed(probe_stalls: int, frames_s: float, probe_s: float, p: float 
     if probe_s <= 0 or frames_s <= 0:
         return 0
     q = frames_s / (frames_s + probe_s)
-    k = 0
-    while binomial_tail(k + 1, k + 1 + probe_stalls, q) >= p:
-        k += 1
-    return k
+
+    def passes(k: int) -> bool:
+        return binomial_tail(k, k + probe_stalls, q) >= p
+
+    lo, hi = 0, 1  # passes(lo); find a failing hi by doubling, then bisect (the tail falls with k)
+    while passes(hi):
+        lo, hi = hi, 2 * hi
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        lo, hi = (mid, hi) if passes(mid) else (lo, mid)
+    return lo
+
+
+def covers(probe: "Probe", since: float, until: float, gap_s: float = 1.0) -> bool:
+    """Whether the probe sampled the whole stretch [since, until] (to within ``gap_s`` at either end): a
+    probe that ended early (or started late) measured too little of it to judge by, and its few seconds
+    would let almost any count of frames pass."""
+    return len(probe.start) > 0 and probe.start[0] <= since + gap_s and probe.start[-1] >= until - gap_s
 
 
 def main(argv=None) -> int:

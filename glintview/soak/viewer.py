@@ -253,21 +253,47 @@ class Result:
         return sum(1 for ms in self.frame_ms if ms > SLOW * m) if m else 0
 
     @property
-    def judged_since(self) -> float:
-        """When the frames judged begin (the warm-up's last report), on CLOCK_MONOTONIC: the probe's stalls
-        are counted from there, over the same stretch of the run as the frames."""
-        w = self._warm()
-        return self.mono0 + (w[0][6] if w else 0.0)
+    def judged(self) -> tuple[float, float]:
+        """The stretch the frames judged come from, on CLOCK_MONOTONIC: from the warm-up's last report (the
+        first report at or after ``warm_round``, or the run's start where none is, as ``worst_frames``
+        takes it) to the last report (the frames after it are in no report). The probe's stalls are
+        counted over the same stretch."""
+        row = next((r for r in self.rows if r[0] >= self.warm_round), None)
+        return self.mono0 + (row[6] if row else 0.0), self.mono0 + (self.rows[-1][6] if self.rows else 0.0)
 
     def _stalls(self) -> tuple[int, float] | None:
         """The probe's stalls longer than (SLOW - 1) median frames (what lifts a median frame over the line;
-        a frame doing more work needs less, so this undercounts and the judgement errs strict) since the
-        warm-up, and the seconds it measured then. None without the probe."""
+        a frame doing more work needs less, so this undercounts and the judgement errs strict) over the
+        judged stretch, and the seconds it measured then. None without the probe, or with a probe that did
+        not sample the whole stretch (noise.covers)."""
         from glintview.soak import noise
 
         if self.probe is None or not self.frame_ms or not self.median_ms:
             return None
-        return noise.stalls(self.probe, (SLOW - 1) * self.median_ms, self.judged_since)
+        since, until = self.judged
+        if not noise.covers(self.probe, since, until):
+            return None
+        return noise.stalls(self.probe, (SLOW - 1) * self.median_ms, since, until)
+
+    def tail(self, excess_ms=(1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0)) -> list[tuple[float, int, int, float]]:
+        """The frames' excess over their median against the probe's stalls, threshold by threshold, over the
+        judged stretch: (excess ms, frames over it, the probe's stalls over it, the chance of that many frames
+        or more beside those stalls at one rate). Where the frames' own work or hitches add to the machine's,
+        the frames' count runs ahead of the probe's and the chance is small; where the machine's stalls
+        alone make them, the two counts keep their share of the measured time. [] without a probe that
+        sampled the stretch."""
+        from glintview.soak import noise
+
+        if self._stalls() is None:
+            return []
+        since, until = self.judged
+        m, fs = self.median_ms, self.frames_s
+        out = []
+        for x in excess_ms:
+            kf = sum(1 for ms in self.frame_ms if ms - m > x)
+            kp, ps = noise.stalls(self.probe, x, since, until)
+            out.append((x, kf, kp, noise.binomial_tail(kf, kf + kp, fs / (fs + ps))))
+        return out
 
     @property
     def frames_s(self) -> float:
@@ -300,7 +326,8 @@ class Result:
     @property
     def slow_allowed(self) -> int:
         """The most frames over the line the machine explains: more, beside the probe's stalls over the same
-        stretch, would come from one rate less than 1% of the time (noise.frames_allowed); 0 without the probe."""
+        stretch, would come from one rate less than 1% of the time (noise.frames_allowed); 0 without a probe
+        that sampled the stretch."""
         from glintview.soak import noise
 
         s = self._stalls()
@@ -568,11 +595,16 @@ def main(argv=None) -> int:
     if trims_text(r):
         print(trims_text(r))
     print("gc", r.gc, "share of frames over 10x the median wall time with a collection in them", r.gc_in_slow)
-    if r.probe is not None:
+    if r.probe is not None and r.machine_expected is None:
+        print("machine: the probe did not sample the whole stretch judged")
+    elif r.probe is not None:
         print(f"machine: fixed work slowest {r.probe.worst_ratio:.1f}x its median ({r.probe.median:.3f} ms); "
               f"{r.slow_frames} frames over {SLOW:g}x the median in {r.frames_s:.1f} s, {r.machine_stalls} stalls "
               f"as long in the probe's {r.probe_s:.1f} s ({r.machine_expected:.2f} frames expected), "
               f"{r.slow_allowed} allowed")
+        for x, kf, kp, pv in r.tail():
+            print(f"  excess over {x:g} ms: {kf} frames ({kf / r.frames_s:.3f}/s), {kp} of the probe's stalls "
+                  f"({kp / r.probe_s:.3f}/s), chance at one rate {pv:.2g}")
     for name, t in (("memory", r.rss_trend), ("GL objects", r.gl_trend)):
         if t is not None:  # the line the judgement rests on (glintview/soak/trend.py)
             print(f"{name}: {trend.describe(t)}; points " + ", ".join(f"({x:.0f} s, {y:.0f})" for x, y in t.points))

@@ -142,11 +142,13 @@ class Panel:
         if self._header("Timings"):
             now = time.perf_counter()
             self.chart.update(self.v.timers_shown(), now)
-            mark("timings: series")
+            mark("timings: series")  # with the header's own widget
             self.chart.draw_text(self.v.timer_kind, self.v.renderer_name, self.v.clock, now)
             mark("timings: text")
             self.chart.draw_plot(imgui.get_content_region_avail().x)
-        mark("timings: chart")
+            mark("timings: chart")
+        else:
+            mark("timings (closed)")
         imgui.end()
         mark("end")
         self.parts = parts  # (name, thread seconds) of the last draw, in order

@@ -91,7 +91,8 @@ class FrameClock:
 
 class Chart:
     """The timings section, in three steps the panel times apart (``Panel.parts``: a slow frame's record
-    says which): ``update`` (the series), ``draw_text`` (frame rate, CPU) and ``draw_plot`` (implot).
+    says which): ``update`` (the series), ``draw_text`` (frame rate, CPU) and ``draw_plot`` (implot, and the
+    medians under it).
 
     Its series and medians are rebuilt from the timers' samples when new samples arrived, at most once per
     ``refresh_s`` (or at once when the sides shown change): while a slider drags, a render lands on about
