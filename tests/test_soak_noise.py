@@ -53,9 +53,9 @@ def test_one_rate_for_both_fails_at_most_one_run_in_a_hundred():
     # stalls a second, 0.1 to 12 frames expected). The test is exact and discrete, so a run fails at most 1%
     # of the time at any rate; over 20,000 runs the share's standard error at 1% is 0.07%, so a share over
     # 1.25% (3.5 standard errors) means the judgement is not the test it claims (it fails 0.2% of them,
-    # seed 31: discreteness and the mixture make it strict). The judgement before (a
-    # Poisson tail at the rate the probe measured, taken as known) fails several times as many (3.8% at
-    # the whole run's 132 s, four in five of those where the probe had seen no stall).
+    # seed 31: discreteness and the mixture make it strict). The judgement before (a Poisson tail at the
+    # rate the probe measured, taken as known) fails 5.0% of the same runs, four in five of those where the
+    # probe had seen no stall.
     rng = np.random.default_rng(31)
     means = rng.choice([0.003, 0.01, 0.03, 0.1, 0.3], size=20000)
     rate = rng.gamma(0.5, means / 0.5)
@@ -151,17 +151,41 @@ def test_a_probe_that_ended_early_explains_nothing(tmp_path):
 
 
 def test_the_tail_sets_the_frames_excess_against_the_probes_threshold_by_threshold(tmp_path):
-    # 40 s of frames with 20 of the viewer's own hitches of 5 ms over the median, beside 130 s of the probe's
-    # work with stalls of 2.5 ms only (30 of them, as many per second as 9 in the frames' time): at 2 ms
-    # both run alike, at 4 ms the frames' 20 against the probe's 0 are a chance of q**20, about 3e-13
+    # 40 s of frames (median 1 ms) with 20 of the viewer's own hitches of 4.5 ms over the median and 9 of
+    # 2.5 ms, beside 130 s of the probe's work with 30 stalls of 2.5 ms only (as many per second as 9 in the
+    # frames' time): at 2 ms both run alike; at 3 ms, where counting a frame's own time instead of its
+    # excess would also count the 3.5 ms frames, the frames' 20 against the probe's 0 are a chance of q**20
     p = _probe(tmp_path, [0.25] * 519970 + [2.75] * 30)
-    r = _result([1.0] * 39971 + [3.5] * 9 + [6.0] * 20, p)
-    rows = {x: (kf, kp, pv) for x, kf, kp, pv in r.tail((2.0, 4.0))}
-    assert rows[2.0][:2] == (29, 30) and rows[4.0][:2] == (20, 0)
+    r = _result([1.0] * 39971 + [3.5] * 9 + [5.5] * 20, p)
+    rows = {x: (kf, kp, pv) for x, kf, kp, pv in r.tail((2.0, 3.0, 4.0))}
+    assert rows[2.0][:2] == (29, 30) and rows[3.0][:2] == (20, 0) and rows[4.0][:2] == (20, 0)
     q = r.frames_s / (r.frames_s + r.probe_s)
-    assert rows[4.0][2] == pytest.approx(q ** 20)
+    assert rows[3.0][2] == pytest.approx(q ** 20)
     assert rows[2.0][2] == pytest.approx(noise.binomial_tail(29, 59, q)) and rows[2.0][2] < 1e-3
-    assert not r.frames_ok or r.slow_frames == 0  # nothing over the line here: the tail is the diagnosis
+
+
+def test_the_report_gives_the_probes_judgement_and_its_tail(tmp_path):
+    from glintview.soak import __main__ as soak
+
+    p = _probe(tmp_path, [0.25] * 519970 + [2.75] * 30)
+    r = _result([1.0] * 39971 + [3.5] * 9 + [5.5] * 20, p)
+    text = soak.viewer_details(r)
+    # frames: 39,971 + 9 * 3.5 + 20 * 5.5 ms = 40.11 s, so 29 / 40.11 = 0.723 and 20 / 40.11 = 0.499 a second;
+    # the probe: 519,970 * 0.25 + 30 * 2.75 ms = 130.07 s, so 30 / 130.07 = 0.231; q = 0.236, q**3 >= 1% > q**4
+    assert "0 in the 130.1 s the probe measured then" in text and "more than 3 frames would happen" in text
+    assert "| 2 | 29 | 0.723 | 30 | 0.231 |" in text and "| 3 | 20 | 0.499 | 0 | 0.000 |" in text
+    assert "0 long enough in 130.1 s measured" in soak._machine(r)
+
+
+def test_the_probe_that_explains_nothing_says_why(tmp_path):
+    assert _result([1.0] * 100).probe_problem == "the machine's probe did not run"
+    p = _probe(tmp_path, [0.25] * 1000)
+    assert _result([], p).probe_problem == "no frames to judge after the warm-up"
+    short = _result([1.0] * 100, p)
+    short.rows[-1] = (10, 100, 1000, 10, 1, 1, 60.0)
+    assert short.probe_problem == "the machine's probe did not sample the whole stretch judged"
+    assert "did not sample the whole stretch judged: no stall explains a frame" in __import__(
+        "glintview.soak.__main__", fromlist=["_machine"])._machine(short)
 
 
 def test_as_many_slow_frames_as_the_machine_makes_pass_and_more_fail(tmp_path):

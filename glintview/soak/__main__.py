@@ -190,17 +190,23 @@ FINDINGS = [
     "a median frame over the line (its slowest 30.7x its 0.259 ms median, 7.7 ms over it), so the judgement "
     "then, a Poisson tail at the rate the probe measured taken as known, expected 0.00 frames and allowed "
     "none. That rule was not the 1% test it claimed: simulated with the machine's rate varying over two "
-    "decades (tests/test_soak_noise.py, seed 31), it failed 3.8% of runs the machine made alone, four in five "
-    "of them where the probe had seen no stall. The frames and the probe's stalls are now judged as two "
-    "counts at one unknown rate over the same stretch (from the warm-up's end to the last report; the probe's "
-    "count came from the whole run before), by the exact conditional test (glintview/soak/noise.py), which "
-    "fails 0.2% of such runs. It is weaker: beside about 106 s of the probe's work after the warm-up with no "
-    "stall seen, k frames over the line pass while (39.1 / 145.1)**k is at least 1%, so 3 pass, and 3 "
-    "hitches of the viewer's own in a run cannot be told from the machine's; 4 on a quiet machine fail, and a "
-    "hitch once a minute fails every run. Under it that run's one frame passes. The report now also sets the "
-    "frames' excess against the probe's stalls at thresholds of 1 to 8 ms, where the counts are many (whether "
-    "the viewer's slow frames outrun the machine's), and the panel times the chart's series, text and implot "
-    "chart apart (Panel.parts).",
+    "decades (tests/test_soak_noise.py, seed 31; 39.1 s of frames beside 106 s of the probe's work, the part of "
+    "its 132 s after the warm-up, estimated as 16 of its 20 minutes), it failed 5.0% of runs the machine made "
+    "alone, four in five of them where the probe had seen no stall. The frames and the probe's stalls are now "
+    "judged as two counts at one unknown rate over the same stretch (from the warm-up's end to the last "
+    "report; the probe's count came from the whole run before), by the exact conditional test "
+    "(glintview/soak/noise.py), which fails 0.2% of the same runs. It is weaker: at those exposures, with no "
+    "stall seen, k frames over the line pass while (39.1 / 145.1)**k is at least 1%, so 3 pass, and 3 hitches "
+    "of the viewer's own in a run cannot be told from the machine's; 4 on a quiet machine fail, and a hitch "
+    "once a minute fails every run at 0.03 stalls a second and 80% at 0.3 (seed 32). Under it that run's one "
+    "frame passes. The report now also sets the frames' excess against the probe's stalls at thresholds of 1 "
+    "to 8 ms. In `make soak` at b3bb972 (report at 29b9a9f; no frame over the line, so met by either rule) the "
+    "frames ran ahead of the probe at 3 and 4 ms of excess (at 4 ms 0.66 a second against 0.15, a chance of "
+    "1e-6 at one rate), less at 5 ms (0.20 against 0.08, 0.044) and not beyond (6 ms: 0.10 against 0.06, 0.3; "
+    "8 ms: 0.025 against 0.017, 0.58): the viewer has work of its own of 3 to 5 ms (four of its eight slowest "
+    "frames by CPU time were preset saves, with 1.5 to 5.2 ms in the script), and its two slowest, with no "
+    "action, came with the probe's own stalls (5.3x and 22.7x its median within 10 ms). The panel times the "
+    "chart's series, its text and its implot chart apart (Panel.parts).",
 ]
 
 
@@ -388,8 +394,8 @@ def _no_line(v, column: int) -> str:
 def _machine(v) -> str:
     """The machine's stalls beside the viewer's frames (glintview/soak/noise.py)."""
     p, e = v.probe, v.machine_expected
-    if p is None or e is None:
-        return "the machine's probe did not sample the whole stretch judged: no stall explains a frame"
+    if e is None:
+        return f"{v.probe_problem or 'no probe'}: no stall explains a frame"
     return (f"the machine's own stalls, measured beside it over the same stretch (fixed work timed alike: slowest "
             f"{_x(p.worst_ratio)} its median; {v.machine_stalls} long enough in {v.probe_s:.1f} s measured), put "
             f"{e:.2f} such frames in the run on their own, and up to {v.slow_allowed} beside those stalls by chance "
@@ -484,7 +490,7 @@ def viewer_details(v) -> str:
                   f"{100 * p.share_over():.3f}% over 10x; the vCPUs' steal (as the guest counts it) "
                   f"{p.steal_ms} ms in all. Stalls "
                   f"longer than {viewer.SLOW - 1:g} median frames ({(viewer.SLOW - 1) * (v.median_ms or 0):.2f} ms, "
-                  f"what lifts a median frame over the line), from the warm-up's end on: {v.machine_stalls} in the "
+                  f"what lifts a median frame over the line), from the warm-up's end to the last report: {v.machine_stalls} in the "
                   f"{v.probe_s:.1f} s the probe measured then ({v.machine_rate:.3f} per second); over the "
                   f"{v.frames_s:.1f} s the frames measured that is {v.machine_expected:.2f} frames expected. "
                   f"Judged as two counts at one unknown rate (noise.frames_allowed): given both, the frames' count "

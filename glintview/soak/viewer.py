@@ -268,12 +268,28 @@ class Result:
         not sample the whole stretch (noise.covers)."""
         from glintview.soak import noise
 
-        if self.probe is None or not self.frame_ms or not self.median_ms:
+        if self.probe_problem is not None:
             return None
         since, until = self.judged
+        k, measured_s = noise.stalls(self.probe, (SLOW - 1) * self.median_ms, since, until)
+        return (k, measured_s) if measured_s > 0 else None
+
+    @property
+    def probe_problem(self) -> str | None:
+        """Why the probe explains no frame (None: it can): it did not run, there are no frames to judge, or it
+        did not sample the whole stretch judged, or measured no work in it."""
+        from glintview.soak import noise
+
+        if self.probe is None:
+            return "the machine's probe did not run"
+        if not self.frame_ms or not self.median_ms:
+            return "no frames to judge after the warm-up"
+        since, until = self.judged
         if not noise.covers(self.probe, since, until):
-            return None
-        return noise.stalls(self.probe, (SLOW - 1) * self.median_ms, since, until)
+            return "the machine's probe did not sample the whole stretch judged"
+        if noise.stalls(self.probe, 0.0, since, until)[1] <= 0:
+            return "the machine's probe measured no work in the stretch judged"
+        return None
 
     def tail(self, excess_ms=(1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0)) -> list[tuple[float, int, int, float]]:
         """The frames' excess over their median against the probe's stalls, threshold by threshold, over the
@@ -595,9 +611,9 @@ def main(argv=None) -> int:
     if trims_text(r):
         print(trims_text(r))
     print("gc", r.gc, "share of frames over 10x the median wall time with a collection in them", r.gc_in_slow)
-    if r.probe is not None and r.machine_expected is None:
-        print("machine: the probe did not sample the whole stretch judged")
-    elif r.probe is not None:
+    if r.probe_problem is not None:
+        print(f"machine: {r.probe_problem}")
+    else:
         print(f"machine: fixed work slowest {r.probe.worst_ratio:.1f}x its median ({r.probe.median:.3f} ms); "
               f"{r.slow_frames} frames over {SLOW:g}x the median in {r.frames_s:.1f} s, {r.machine_stalls} stalls "
               f"as long in the probe's {r.probe_s:.1f} s ({r.machine_expected:.2f} frames expected), "
