@@ -1,5 +1,7 @@
 """The machine's stall probe (glintview/soak/noise.py) and the viewer soak's judgement of slow frames by it."""
 
+import math
+
 import numpy as np
 import pytest
 
@@ -36,42 +38,66 @@ def test_no_probe_time_allows_nothing():
     assert noise.frames_allowed(0, 40.0, 0.0) == 0 and noise.frames_allowed(3, 0.0, 100.0) == 0
 
 
-def _judged(rng, frames_s: float, probe_s: float, rate: np.ndarray, extra: int = 0) -> float:
-    """The share of simulated runs the judgement fails: each run's stall rate ``rate`` (per second), the
-    frames' count Poisson at rate * frames_s plus ``extra`` (frames of the viewer's own), the probe's at
+def _counts(rng, frames_s: float, probe_s: float, rate: np.ndarray, extra: int = 0):
+    """Simulated runs at each run's stall rate ``rate`` (per second): the frames' counts over the line,
+    Poisson at rate * frames_s plus ``extra`` (frames of the viewer's own), and the probe's, Poisson at
     rate * probe_s."""
-    kf = rng.poisson(rate * frames_s) + extra
-    kp = rng.poisson(rate * probe_s)
-    allowed = {m: noise.frames_allowed(int(m), frames_s, probe_s) for m in np.unique(kp)}
-    return float(np.mean([f > allowed[m] for f, m in zip(kf, kp)]))
+    return rng.poisson(rate * frames_s) + extra, rng.poisson(rate * probe_s)
 
 
-def test_one_rate_for_both_fails_at_most_one_run_in_a_hundred():
+def _failed(kf, kp, allowed) -> float:
+    """The share of runs whose frames exceed ``allowed(probe's count)``."""
+    table = {m: allowed(int(m)) for m in np.unique(kp)}
+    return float(np.mean([f > table[m] for f, m in zip(kf, kp)]))
+
+
+def _poisson_at_the_measured_rate(m: int, frames_s: float, probe_s: float, p: float = 0.01) -> int:
+    """The judgement before this one, kept here as the reference the test is measured against: the largest
+    k with P(X >= k) >= p for X ~ Poisson(m / probe_s * frames_s), the probe's rate taken as known."""
+    mean = m / probe_s * frames_s
+    if mean <= 0:
+        return 0
+    k, pmf, below = 0, math.exp(-mean), 0.0
+    while 1.0 - below - pmf >= p:
+        below += pmf
+        k += 1
+        pmf *= mean / k
+    return k
+
+
+def test_one_rate_for_both_fails_at_most_one_run_in_a_hundred_and_the_rule_before_did_not():
     # The test's size, simulated at the exposures of `make soak` at 113405a after its warm-up (39.1 s of
     # frames; about 106 s of the probe's fixed work, 16 of its 20 minutes) with the machine's rate varying
     # from run to run over two decades (spells: a gamma mixture of shape 0.5 around means of 0.003 to 0.3
     # stalls a second, 0.1 to 12 frames expected). The test is exact and discrete, so a run fails at most 1%
     # of the time at any rate; over 20,000 runs the share's standard error at 1% is 0.07%, so a share over
-    # 1.25% (3.5 standard errors) means the judgement is not the test it claims (it fails 0.2% of them,
-    # seed 31: discreteness and the mixture make it strict). The judgement before (a Poisson tail at the
-    # rate the probe measured, taken as known) fails 5.0% of the same runs, four in five of those where the
-    # probe had seen no stall.
+    # 1.25% (3.5 standard errors) means the judgement is not the test it claims. Seed 31: the test fails
+    # 0.2% of the runs (discreteness and the mixture make it strict); the rule before (a Poisson tail at the
+    # rate the probe measured, taken as known) 5.0%, four in five of them where the probe saw no stall.
     rng = np.random.default_rng(31)
     means = rng.choice([0.003, 0.01, 0.03, 0.1, 0.3], size=20000)
-    rate = rng.gamma(0.5, means / 0.5)
-    assert _judged(rng, 39.1, 106.0, rate) < 0.0125
+    kf, kp = _counts(rng, 39.1, 106.0, rng.gamma(0.5, means / 0.5))
+    now = _failed(kf, kp, lambda m: noise.frames_allowed(m, 39.1, 106.0))
+    before = _failed(kf, kp, lambda m: _poisson_at_the_measured_rate(m, 39.1, 106.0))
+    assert now < 0.0125 and now == pytest.approx(0.00215)
+    assert before == pytest.approx(0.05045)  # the same draws: 1009 of 20,000
+    unseen = _failed(kf[kp == 0], kp[kp == 0], lambda m: _poisson_at_the_measured_rate(m, 39.1, 106.0))
+    assert unseen * np.mean(kp == 0) / before == pytest.approx(0.789, abs=0.001)
 
 
-@pytest.mark.parametrize("hitches, rate, share", [(15, 0.03, 0.99), (4, 0.0, 1.0), (3, 0.0, 0.0)])
-def test_the_judgement_fails_hitches_of_the_viewers_own_beyond_three(hitches, rate, share):
-    # Its power, at the same exposures: frames of the viewer's own over the line beside the machine's at
-    # ``rate`` stalls a second. A hitch once a minute over the 15 judged minutes fails at least 99% of 2000
-    # runs (seed 32; binomial standard error 0.2% at 99%). On a quiet machine 4 fail every run and 3 pass
-    # every run: the judgement cannot tell three hitches in a run from the machine's stalls (39.1 s of
-    # frames beside 106 s of the probe's work), which is its limit (docs/reliability.md, the findings).
+# (hitches, stalls a second, the least share of runs failed, the most): a hitch once a minute over the 15
+# judged minutes fails at least 99% of 2000 runs at 0.03 and 0.1 stalls a second (binomial standard error
+# 0.2% at 99%), and about 80% at 0.3 (the probe's count, about 32, then allows about 23 frames against the
+# frames' 15 + 11.7; standard error 0.9%, so 75% to 85% is over 5 of them either way); on a quiet machine 4 fail every run and 3 pass
+# every run: the judgement cannot tell three hitches in a run from the machine's stalls at these exposures
+# (39.1 s of frames beside 106 s of the probe's work), which is its limit (docs/reliability.md, the findings).
+@pytest.mark.parametrize("hitches, rate, least, most", [(15, 0.03, 0.99, 1.0), (15, 0.1, 0.99, 1.0),
+                                                        (15, 0.3, 0.75, 0.85), (4, 0.0, 1.0, 1.0),
+                                                        (3, 0.0, 0.0, 0.0)])
+def test_the_judgements_power_against_hitches_of_the_viewers_own(hitches, rate, least, most):
     rng = np.random.default_rng(32)
-    failed = _judged(rng, 39.1, 106.0, np.full(2000, rate), extra=hitches)
-    assert failed >= share if share else failed == 0.0
+    kf, kp = _counts(rng, 39.1, 106.0, np.full(2000, rate), extra=hitches)
+    assert least <= _failed(kf, kp, lambda m: noise.frames_allowed(m, 39.1, 106.0)) <= most
 
 
 def _probe(tmp_path, ms, period=0.002, t0=0.0):

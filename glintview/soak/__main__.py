@@ -395,7 +395,7 @@ def _machine(v) -> str:
     """The machine's stalls beside the viewer's frames (glintview/soak/noise.py)."""
     p, e = v.probe, v.machine_expected
     if e is None:
-        return f"{v.probe_problem or 'no probe'}: no stall explains a frame"
+        return f"{v.probe_problem}: no stall explains a frame"
     return (f"the machine's own stalls, measured beside it over the same stretch (fixed work timed alike: slowest "
             f"{_x(p.worst_ratio)} its median; {v.machine_stalls} long enough in {v.probe_s:.1f} s measured), put "
             f"{e:.2f} such frames in the run on their own, and up to {v.slow_allowed} beside those stalls by chance "
@@ -482,7 +482,7 @@ def viewer_details(v) -> str:
     from glintview.soak import noise
 
     p = v.probe
-    if p is not None and v.machine_expected is not None:
+    if v.probe_problem is None:
         n = len(p.ms)
         lines += ["", f"The machine's own stalls (glintview/soak/noise.py): a process beside the viewer timed one fixed "
                   f"piece of pure Python work every {1e3 * noise.PERIOD_S:g} ms in its thread time, as the viewer's frames are timed, "
@@ -495,7 +495,7 @@ def viewer_details(v) -> str:
                   f"{v.frames_s:.1f} s the frames measured that is {v.machine_expected:.2f} frames expected. "
                   f"Judged as two counts at one unknown rate (noise.frames_allowed): given both, the frames' count "
                   f"is binomial with their share of the measured time "
-                  f"({v.frames_s / (v.frames_s + v.probe_s):.3f}), and more than {v.slow_allowed} frames would "
+                  f"({v.frames_share:.3f}), and more than {v.slow_allowed} frames would "
                   f"happen by chance less than 1% of the time. "
                   f"Frames over the line: {v.slow_frames}. Over the whole run {1e4 * p.share_over(4.0):.0f} of "
                   f"10,000 of the probe's samples were over 4x its median (the last column of the table above, "
@@ -505,7 +505,7 @@ def viewer_details(v) -> str:
             lines += ["", "The frames' excess over their median against the probe's stalls, threshold by threshold, "
                       f"over the same stretch ({v.frames_s:.1f} s of frames, {v.probe_s:.1f} s of the probe's "
                       "work): where the machine's stalls alone make the frames' excess, the two counts keep "
-                      f"their share of the measured time (the frames' {v.frames_s / (v.frames_s + v.probe_s):.3f}) "
+                      f"their share of the measured time (the frames' {v.frames_share:.3f}) "
                       "and the chance is not small; where the frames' own work or hitches add to them, the "
                       "frames' count runs ahead (at the smaller excesses the script's heavier actions, a preset "
                       "saved or loaded, a method switched, are among them).", "",

@@ -46,6 +46,8 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
+
 REPORT_EVERY = 5  # rounds
 SLIDERS = ("material.density", "material.roughness")
 # The light moves between LIGHT_STOPS positions (elevation and azimuth together), as a user's light comes
@@ -261,60 +263,66 @@ class Result:
         row = next((r for r in self.rows if r[0] >= self.warm_round), None)
         return self.mono0 + (row[6] if row else 0.0), self.mono0 + (self.rows[-1][6] if self.rows else 0.0)
 
-    def _stalls(self) -> tuple[int, float] | None:
-        """The probe's stalls longer than (SLOW - 1) median frames (what lifts a median frame over the line;
-        a frame doing more work needs less, so this undercounts and the judgement errs strict) over the
-        judged stretch, and the seconds it measured then. None without the probe, or with a probe that did
-        not sample the whole stretch (noise.covers)."""
-        from glintview.soak import noise
-
-        if self.probe_problem is not None:
-            return None
-        since, until = self.judged
-        k, measured_s = noise.stalls(self.probe, (SLOW - 1) * self.median_ms, since, until)
-        return (k, measured_s) if measured_s > 0 else None
-
-    @property
-    def probe_problem(self) -> str | None:
-        """Why the probe explains no frame (None: it can): it did not run, there are no frames to judge, or it
-        did not sample the whole stretch judged, or measured no work in it."""
+    def _probe_judgement(self) -> tuple[str | None, tuple[int, float] | None]:
+        """(why the probe explains no frame, None) or (None, (its stalls longer than (SLOW - 1) median frames
+        over the judged stretch, the seconds it measured then)). (SLOW - 1) medians is what lifts a median
+        frame over the line; a frame doing more work needs less, so this undercounts and the judgement errs
+        strict. The probe explains nothing if it did not run, if there are no frames, or if it did not sample
+        the whole stretch (noise.covers) or measured no work in it."""
         from glintview.soak import noise
 
         if self.probe is None:
-            return "the machine's probe did not run"
-        if not self.frame_ms or not self.median_ms:
-            return "no frames to judge after the warm-up"
+            return "the machine's probe did not run", None
+        m = self.median_ms
+        if not m:
+            return "no frames to judge after the warm-up", None
         since, until = self.judged
         if not noise.covers(self.probe, since, until):
-            return "the machine's probe did not sample the whole stretch judged"
-        if noise.stalls(self.probe, 0.0, since, until)[1] <= 0:
-            return "the machine's probe measured no work in the stretch judged"
-        return None
+            return "the machine's probe did not sample the whole stretch judged", None
+        k, measured_s = noise.stalls(self.probe, (SLOW - 1) * m, since, until)
+        if measured_s <= 0:
+            return "the machine's probe measured no work in the stretch judged", None
+        return None, (k, measured_s)
+
+    @property
+    def probe_problem(self) -> str | None:
+        return self._probe_judgement()[0]
+
+    def _stalls(self) -> tuple[int, float] | None:
+        return self._probe_judgement()[1]
 
     def tail(self, excess_ms=(1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0)) -> list[tuple[float, int, int, float]]:
         """The frames' excess over their median against the probe's stalls, threshold by threshold, over the
         judged stretch: (excess ms, frames over it, the probe's stalls over it, the chance of that many frames
         or more beside those stalls at one rate). Where the frames' own work or hitches add to the machine's,
         the frames' count runs ahead of the probe's and the chance is small; where the machine's stalls
-        alone make them, the two counts keep their share of the measured time. [] without a probe that
-        sampled the stretch."""
+        alone make them, the two counts keep their share of the measured time. [] where the probe explains
+        nothing (``probe_problem``)."""
         from glintview.soak import noise
 
         if self._stalls() is None:
             return []
         since, until = self.judged
-        m, fs = self.median_ms, self.frames_s
+        q = self.frames_share
+        excess = np.asarray(self.frame_ms) - self.median_ms
         out = []
         for x in excess_ms:
-            kf = sum(1 for ms in self.frame_ms if ms - m > x)
-            kp, ps = noise.stalls(self.probe, x, since, until)
-            out.append((x, kf, kp, noise.binomial_tail(kf, kf + kp, fs / (fs + ps))))
+            kf = int(np.count_nonzero(excess > x))
+            kp = noise.stalls(self.probe, x, since, until)[0]
+            out.append((x, kf, kp, noise.binomial_tail(kf, kf + kp, q)))
         return out
 
     @property
     def frames_s(self) -> float:
         """The seconds of CPU time the judged frames measured."""
         return sum(self.frame_ms) / 1e3
+
+    @property
+    def frames_share(self) -> float | None:
+        """The frames' share of the time measured by the frames and the probe together: a frame's chance of
+        being the one of two events at one rate (noise.frames_allowed). None where the probe explains nothing."""
+        s = self._stalls()
+        return None if s is None else self.frames_s / (self.frames_s + s[1])
 
     @property
     def machine_stalls(self) -> int | None:
@@ -330,7 +338,7 @@ class Result:
     def machine_rate(self) -> float | None:
         """The probe's stalls longer than (SLOW - 1) median frames, per second of its measured time."""
         s = self._stalls()
-        return None if s is None else (s[0] / s[1] if s[1] > 0 else 0.0)
+        return None if s is None else s[0] / s[1]
 
     @property
     def machine_expected(self) -> float | None:
